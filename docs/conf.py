@@ -35,7 +35,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "_*.md", "examples", "figures/*.py", "gallery/README.rst",
+exclude_patterns = ["_build", "_*.md", "examples", "figures/*.py", "gallery/GALLERY_HEADER.rst",
                     "auto_examples/*.ipynb", "auto_examples/*.py", "auto_examples/*.zip",
                     "auto_examples/*.json"]
 
@@ -61,7 +61,8 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "abort_on_example_error": True,
     "matplotlib_animations": False,
-    "within_subsection_order": "FileNameSortKey",
+    "within_subsection_order": "FileNameSortKey",    # plot_<n>_...: the reading order
+    "write_computation_times": False,      # that page loads jQuery from a CDN: the site stays offline
     "show_memory": False,
     "show_signature": False,
 }
