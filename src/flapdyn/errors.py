@@ -8,7 +8,21 @@ import math
 class InputError(ValueError):
     """A user-supplied value is out of its allowed range, of the wrong type, or unknown.
 
-    ``str(err)`` is a single line: ``<field> = <value>: <allowed>``.
+    ``str(err)`` is a single line: ``<field> = <value>: <allowed>``. A subclass of ValueError.
+
+    Parameters
+    ----------
+    field : str
+        The input's name, as the user wrote it (a dotted flyer-file key, a CLI option, ...).
+    value : object
+        The offending value (shown cut to 80 characters, 400 for a string).
+    allowed : str
+        What is allowed, in plain words.
+
+    Attributes
+    ----------
+    field, value, allowed
+        The arguments, as given.
     """
 
     def __init__(self, field: str, value, allowed: str):
@@ -27,8 +41,24 @@ def _show(value) -> str:
 
 
 class NumericalFailure(RuntimeError):
-    """A computation that could not finish for values inside the allowed ranges (an overflow, a
-    solver that cannot continue): a reported result, with the stage and the reason."""
+    """A computation that could not finish for values inside the allowed ranges.
+
+    For example an overflow or a solver that cannot continue: a reported result, with the stage
+    and the reason. A subclass of RuntimeError; ``str(err)`` is ``<stage> failed numerically:
+    <reason>``.
+
+    Parameters
+    ----------
+    stage : str
+        The computation that failed (e.g. "trim", "periodic orbit").
+    reason : str
+        Why, in plain words.
+
+    Attributes
+    ----------
+    stage, reason
+        The arguments, as given.
+    """
 
     def __init__(self, stage: str, reason: str):
         self.stage = stage
@@ -40,7 +70,28 @@ def require_number(field: str, value, *, low=None, high=None, low_open=True, hig
                    unit: str = "") -> float:
     """Return ``value`` as a finite float inside (low, high); raise InputError otherwise.
 
-    Bounds are open by default; ``None`` means unbounded on that side.
+    Parameters
+    ----------
+    field : str
+        Name of the input, for the message.
+    value : object
+        The value to check (bool is refused).
+    low, high : float, optional
+        Bounds [``unit``]; None means unbounded on that side.
+    low_open, high_open : bool
+        Whether each bound is excluded; default True (open bounds).
+    unit : str
+        Unit named in the message.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a real number, not finite, or outside the bounds.
     """
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(field, value, f"must be a number{_range_text(low, high, low_open, high_open, unit)}")

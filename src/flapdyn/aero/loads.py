@@ -35,7 +35,17 @@ from flapdyn.errors import InputError, require_number
 
 
 class Loads(NamedTuple):
-    """Aerodynamic loads of both wings in body axes: X, Z [N] and M [N m]."""
+    """Aerodynamic loads of both wings in body axes (x forward, z down, M nose up).
+
+    Parameters
+    ----------
+    X : numpy.ndarray
+        Axial force X [N], positive forward.
+    Z : numpy.ndarray
+        Normal force Z [N], positive down.
+    M : numpy.ndarray
+        Pitching moment M about the centre of mass [N m], positive nose up.
+    """
 
     X: np.ndarray
     Z: np.ndarray
@@ -44,8 +54,25 @@ class Loads(NamedTuple):
 
 @dataclass(frozen=True)
 class Parameter:
-    """One model parameter: default, allowed range (closed unless marked open), unit, meaning
-    and the source of the default."""
+    """One load-model parameter: default, allowed range, unit, meaning and the source of the default.
+
+    Attributes
+    ----------
+    name : str
+        Parameter name (the key in the flyer file's ``[aero.<model>]`` table).
+    default : float
+        Default value [``unit``].
+    low, high : float or None
+        Allowed range [``unit``]; None: unbounded on that side.
+    unit : str
+        Unit of the value (SI; "" for dimensionless).
+    description : str
+        What the parameter means.
+    source : str
+        Where the default comes from.
+    low_open, high_open : bool
+        True where the bound itself is excluded (the range is closed by default).
+    """
 
     name: str
     default: float
@@ -58,23 +85,84 @@ class Parameter:
     high_open: bool = False
 
     def check(self, field: str, value) -> float:
+        """The value as a float, checked against the range.
+
+        Parameters
+        ----------
+        field : str
+            Dotted field name the error message names.
+        value : float
+            The value [``unit``].
+
+        Returns
+        -------
+        float
+            ``value``.
+
+        Raises
+        ------
+        InputError
+            If ``value`` is not a finite number within the range.
+        """
         return require_number(field, value, low=self.low, high=self.high, low_open=self.low_open,
                               high_open=self.high_open, unit=self.unit)
 
     def as_dict(self) -> dict:
+        """The parameter as a plain dict (JSON outputs, ``flapdyn loads``)."""
         return {"name": self.name, "default": self.default, "low": self.low, "high": self.high,
                 "low_open": self.low_open, "high_open": self.high_open, "unit": self.unit,
                 "description": self.description, "source": self.source}
 
 
 def map_kinematics(ks, fn):
-    """Apply ``fn`` to every array of a KinematicState (fields that are None stay None)."""
+    """Apply ``fn`` to every array of a KinematicState (fields that are None stay None).
+
+    Parameters
+    ----------
+    ks : KinematicState
+        Evaluated kinematics.
+    fn : callable
+        Function of one array returning an array.
+
+    Returns
+    -------
+    KinematicState
+        A state of the same type with ``fn`` applied to each array.
+    """
     return type(ks)(*(None if v is None else fn(v) for v in ks))
 
 
 class LoadModel:
-    """Base class of load models (module docstring). Subclasses set the class attributes and
-    implement ``evaluate``."""
+    """Base class of load models, made for one flyer (module docstring).
+
+    Subclasses set the class attributes (``name``, ``title``, ``reference``, ``parameters``,
+    ``kinematics_order``, ``requirements``) and implement :meth:`evaluate`; the base class gives
+    :meth:`loads`, :meth:`paired_loads`, :meth:`for_flyer`, :meth:`stack` and the provenance
+    (:meth:`describe`, :meth:`attrs`).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer the model is made for.
+    parameters : mapping of str to float, optional
+        Parameter values given in code [each parameter's unit]; they take precedence over the
+        flyer file's ``[aero.<name>]`` table, which takes precedence over the defaults.
+
+    Attributes
+    ----------
+    flyer : Flyer
+        The flyer.
+    values : dict
+        Parameter name -> resolved value [SI].
+    origins : dict
+        Parameter name -> where the value came from ("given", "flyer file (key)", "default (...)").
+
+    Raises
+    ------
+    InputError
+        If a parameter is unknown or out of range, or the flyer's kinematics are ones the model
+        cannot take (:meth:`check_flyer`).
+    """
 
     name: ClassVar[str] = ""               # registry key: flyer files ([aero] model = ...), --loads
     title: ClassVar[str] = ""              # one line: what the model is
@@ -117,23 +205,79 @@ class LoadModel:
 
     # ------------------------------------------------------------------ given by the base class
     def kinematics(self, t, order: int | None = None):
-        """The flyer's kinematic state at times t, to the order this model needs (or ``order``)."""
+        """The flyer's kinematic state at times t, to the order this model needs.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s].
+        order : int, optional
+            1 or 2; default ``kinematics_order``.
+
+        Returns
+        -------
+        KinematicState
+            Angles [rad], rates [rad/s] (and accelerations [rad/s^2] at order 2).
+        """
         order = order or self.kinematics_order
         k = self.flyer.kinematics
         return k.evaluate(t) if order == 1 else k.evaluate(t, order=order)
 
     def loads(self, chi, t) -> Loads:
-        """Every state at every time: chi (..., 4), t (nt,) -> arrays (..., nt)."""
+        """Loads at every state and every time.
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (..., 4): (u, w, q, theta) [m/s, m/s, rad/s, rad]; may be complex.
+        t : array_like
+            Times (nt,) [s].
+
+        Returns
+        -------
+        Loads
+            X, Z [N] and M [N m], arrays (..., nt).
+        """
         chi = np.asarray(chi)
         return self.evaluate(chi[..., None, :], self.kinematics(np.asarray(t, dtype=float)))
 
     def paired_loads(self, chi, t) -> Loads:
-        """State chi[k] at time t[k]: chi (..., 4), t broadcasting against chi.shape[:-1]."""
+        """Loads at state chi[k] and time t[k].
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (..., 4) [m/s, m/s, rad/s, rad].
+        t : array_like
+            Times [s] broadcasting against ``chi.shape[:-1]``.
+
+        Returns
+        -------
+        Loads
+            X, Z [N] and M [N m] of the broadcast shape.
+        """
         return self.evaluate(np.asarray(chi), self.kinematics(np.asarray(t, dtype=float)))
 
     def for_flyer(self, flyer) -> "LoadModel":
-        """The same model (class, given parameters, options) for another flyer, e.g. a trim trial
-        or a study point; the file values are the new flyer's."""
+        """The same model (class, given parameters, options) for another flyer.
+
+        Used for a trim trial or a study point; the flyer-file values are the new flyer's.
+
+        Parameters
+        ----------
+        flyer : Flyer
+            The other flyer.
+
+        Returns
+        -------
+        LoadModel
+            A new model of the same class.
+
+        Raises
+        ------
+        InputError
+            If the new flyer's parameters or kinematics are invalid for this model.
+        """
         new = object.__new__(type(self))        # a shallow copy (copy.copy is slower, and trims make many)
         new.__dict__.update(self.__dict__)
         new.flyer = flyer
@@ -145,7 +289,18 @@ class LoadModel:
 
     @classmethod
     def stack(cls, models) -> "BatchedLoads":
-        """The batched form of several models of this class (generic: one member at a time)."""
+        """The batched form of several models of this class (generic: one member at a time).
+
+        Parameters
+        ----------
+        models : sequence of LoadModel
+            Models of this class, one per flyer.
+
+        Returns
+        -------
+        BatchedLoads
+            The batch.
+        """
         return BatchedLoads(models)
 
     def describe(self) -> dict:
@@ -196,9 +351,30 @@ class LoadModel:
 
 
 class BatchedLoads:
-    """Loads of B flyers at once, each at its own times t_b = phase T_b (phase: fractions of the
-    period). Generic form: each member's own ``evaluate`` in turn; a model class may return a
-    subclass with array code over the batch from ``LoadModel.stack``."""
+    """Loads of B flyers at once, each at its own times t_b = phase T_b.
+
+    Generic form: each member's own ``evaluate`` in turn; a model class may return a subclass with
+    array code over the batch from :meth:`LoadModel.stack`.
+
+    Parameters
+    ----------
+    models : sequence of LoadModel
+        One model per flyer (B >= 1).
+
+    Attributes
+    ----------
+    models : tuple of LoadModel
+        The members.
+    batch : int
+        B, the number of members.
+    periods : numpy.ndarray
+        Flapping period T_b of each member [s], shape (B,).
+
+    Raises
+    ------
+    ValueError
+        If ``models`` is empty.
+    """
 
     def __init__(self, models):
         self.models = tuple(models)
@@ -208,8 +384,21 @@ class BatchedLoads:
         self.periods = np.array([m.flyer.kinematics.period for m in self.models])
 
     def kinematics(self, phase):
-        """Kinematic states (arrays (B, nt)) at t_b = phase * T_b, to the highest order any member
-        needs; members without elevation get theta = 0 when others have one."""
+        """Kinematic states (arrays (B, nt)) at t_b = phase * T_b.
+
+        The order is the highest any member needs; members without elevation get theta = 0 when
+        others have one.
+
+        Parameters
+        ----------
+        phase : array_like
+            Phases (nt,) as fractions of each member's period [-].
+
+        Returns
+        -------
+        KinematicState
+            Arrays (B, nt) [rad, rad/s, rad/s^2].
+        """
         phase = np.asarray(phase, dtype=float)
         order = max(m.kinematics_order for m in self.models)
         states = [m.kinematics(phase * m.flyer.kinematics.period, order) for m in self.models]
@@ -220,14 +409,39 @@ class BatchedLoads:
         return type(states[0])(*(None if vals[0] is None else np.stack(vals) for vals in zip(*states)))
 
     def evaluate(self, chi, ks) -> Loads:
-        """chi (B, ..., 4) and ks arrays (B, ...), both with the batch axis first, broadcasting
-        against each other member by member -> arrays (B, ...)."""
+        """Loads at states chi and kinematic states ks, batch axis first.
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (B, ..., 4) [m/s, m/s, rad/s, rad].
+        ks : KinematicState
+            Arrays (B, ...) broadcasting against ``chi`` member by member.
+
+        Returns
+        -------
+        Loads
+            X, Z [N] and M [N m], arrays (B, ...).
+        """
         chi = np.asarray(chi)
         parts = [m.evaluate(chi[b], map_kinematics(ks, lambda v, b=b: v[b])) for b, m in enumerate(self.models)]
         return Loads(*(np.stack([p[i] for p in parts]) for i in range(3)))
 
     def loads(self, chi, phase) -> Loads:
-        """Every state at every phase: chi (B, ..., 4), phase (nt,) -> (B, ..., nt)."""
+        """Loads at every state and every phase.
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (B, ..., 4) [m/s, m/s, rad/s, rad].
+        phase : array_like
+            Phases (nt,) as fractions of each member's period [-].
+
+        Returns
+        -------
+        Loads
+            X, Z [N] and M [N m], arrays (B, ..., nt).
+        """
         chi = np.asarray(chi)
         ks = self.kinematics(phase)
         lead = (self.batch,) + (1,) * (chi.ndim - 2)
@@ -235,15 +449,43 @@ class BatchedLoads:
 
 
 def stack_loads(models) -> BatchedLoads:
-    """The batched form of several load models: their class's own (array code) when they share
-    a class, else the generic one (which is also the fastest for a single model)."""
+    """The batched form of several load models.
+
+    Their class's own (array code) when they share a class, else the generic one (which is also
+    the fastest for a single model).
+
+    Parameters
+    ----------
+    models : sequence of LoadModel
+        One model per flyer.
+
+    Returns
+    -------
+    BatchedLoads
+        The batch.
+    """
     kinds = {type(m) for m in models}
     return next(iter(kinds)).stack(models) if len(kinds) == 1 and len(models) > 1 else BatchedLoads(models)
 
 
 def require_smooth_kinematics(model: type[LoadModel] | LoadModel, flyer) -> None:
-    """For models that need accelerations: refuse strokes and pitch laws whose rates jump (an
-    instantaneous reversal or flip has an impulsive acceleration), naming the field."""
+    """Refuse strokes and pitch laws whose rates jump, for models that need accelerations.
+
+    An instantaneous reversal or flip has an impulsive acceleration.
+
+    Parameters
+    ----------
+    model : LoadModel or type of LoadModel
+        The model (its ``name`` goes into the message).
+    flyer : Flyer
+        The flyer whose kinematics are checked.
+
+    Raises
+    ------
+    InputError
+        Naming ``kinematics.pitch.rotation_fraction`` for an instantaneous flip, or
+        ``kinematics.stroke.waveform`` for a triangular stroke.
+    """
     k = flyer.kinematics
     pitch, stroke = k.pitch, k.stroke
     if getattr(pitch, "rotation_fraction", None) == 0.0:

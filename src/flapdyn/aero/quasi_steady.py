@@ -64,8 +64,36 @@ BERMAN_WANG_2007 = ("Berman, G. J. & Wang, Z. J. (2007). Energy-minimizing kinem
 
 
 class QuasiSteadyModel(BladeElementModel):
-    """The seed-000 quasi-steady blade-element model (module docstring) on ``span_nodes`` Gauss
-    nodes per wing (the chord law's own rule, models/wing.py)."""
+    """The seed-000 quasi-steady blade-element model behind the load-model contract.
+
+    Translational (leading-edge-vortex) lift and drag, rotational lift and viscous rotational
+    damping (module docstring), registered as ``quasi_steady``. Spanwise integration uses
+    ``span_nodes`` nodes per wing (the chord law's own rule, models/wing.py).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer the model is made for.
+    parameters : mapping of str to float, optional
+        ``mu1``, ``mu2`` [-]: the viscous rotational damping tau_v = -(pi/16) rho c^4
+        (mu1 f + mu2 |w|) w (Berman & Wang 2007; default 0.2 each, as quoted in seed 000); they
+        override the flyer file's ``[aero.quasi_steady]`` table.
+    span_nodes : int
+        Quadrature nodes along the span of one wing; default ``SPAN_NODES`` (32).
+
+    Raises
+    ------
+    InputError
+        If a parameter is unknown or out of range [0, 100].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978.
+       Sec. II.B-C, eqs. (2)-(7).
+    .. [2] Berman, G. J. & Wang, Z. J. (2007). Energy-minimizing kinematics in hovering insect
+       flight. J. Fluid Mech. 582, 153-168.
+    """
 
     name = "quasi_steady"
     title = "quasi-steady blade element, translational + rotational lift, viscous rotational damping"
@@ -94,14 +122,36 @@ class QuasiSteadyModel(BladeElementModel):
 
 
 def quasi_steady_loads(flyer: Flyer, chi, t, *, span_nodes: int = SPAN_NODES, kinematics_state=None) -> Loads:
-    """Loads X, Z [N] and M [N m] of both wings by the quasi-steady model with the flyer's
-    [aero.quasi_steady] parameters (defaults otherwise).
+    """Loads of both wings by the quasi-steady model at body states chi and times t.
 
-    chi: body state [u, w, q, theta] (m/s, m/s, rad/s, rad), shape (..., 4); real or complex
-        (complex step). theta does not enter the loads (still air), it is accepted so that every
+    Uses the flyer's ``[aero.quasi_steady]`` parameters (defaults otherwise). Vectorized over the
+    batch, time and span.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    chi : array_like
+        Body state (u, w, q, theta) [m/s, m/s, rad/s, rad], shape (..., 4); real or complex
+        (complex step). theta does not enter the loads (still air); it is accepted so that every
         load model has the same signature.
-    t: times [s], shape (nt,). kinematics_state: the kinematics at t, if already evaluated.
-    Returns arrays of shape (..., nt). Vectorized over the batch, time and span.
+    t : array_like
+        Times [s], shape (nt,).
+    span_nodes : int
+        Quadrature nodes along the span of one wing.
+    kinematics_state : KinematicState, optional
+        The kinematics at ``t``, if already evaluated.
+
+    Returns
+    -------
+    Loads
+        X, Z [N] and M [N m] in body axes, arrays of shape (..., nt).
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978.
+       Sec. II.B-C.
     """
     model = QuasiSteadyModel(flyer, span_nodes=span_nodes)
     if kinematics_state is None:

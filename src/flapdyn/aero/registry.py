@@ -34,9 +34,36 @@ def _identity(cls) -> tuple[str, str]:
 
 
 def register_load_model(cls: type[LoadModel]) -> type[LoadModel]:
-    """Make ``cls`` (a LoadModel subclass with a ``name``) known by its name; usable as a
-    class decorator. Registering another class under a taken name (a built-in one included) is
-    refused; registering the same class again (a module imported twice) keeps the first."""
+    """Make a LoadModel subclass known by its ``name``; usable as a class decorator.
+
+    Registering another class under a taken name (a built-in one included) is refused;
+    registering the same class again (a module imported twice) keeps the first.
+
+    Parameters
+    ----------
+    cls : type
+        A :class:`~flapdyn.aero.loads.LoadModel` subclass whose ``name`` is a Python identifier.
+
+    Returns
+    -------
+    type
+        The registered class (``cls``, or the class registered first under the same identity).
+
+    Raises
+    ------
+    TypeError
+        If ``cls`` is not a LoadModel subclass.
+    ValueError
+        If its name is not an identifier, is a built-in model's, or is taken by another class.
+
+    Examples
+    --------
+    >>> from flapdyn import LoadModel, register_load_model
+    >>> @register_load_model                                  # doctest: +SKIP
+    ... class MyModel(LoadModel):
+    ...     name = "my_model"
+    ...     def evaluate(self, chi, ks): ...
+    """
     if not (isinstance(cls, type) and issubclass(cls, LoadModel)):
         raise TypeError(f"{cls!r} is not a LoadModel subclass")
     if not cls.name or not cls.name.isidentifier():
@@ -65,12 +92,35 @@ def _entry_points() -> dict:
 
 
 def model_names() -> list[str]:
+    """Names of every known load model: built-in, registered in code, and installed plugins.
+
+    Returns
+    -------
+    list of str
+        The names, built-in ones first, without duplicates.
+    """
     return list(dict.fromkeys([*BUILTIN, *_registered, *_entry_points()]))
 
 
 def load_model_class(name: str) -> type[LoadModel]:
-    """The model class registered as ``name`` (InputError naming aero.model otherwise, also for
-    an installed plugin that fails to load)."""
+    """The model class registered as ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Load-model name (without a ``:ARGUMENT``).
+
+    Returns
+    -------
+    type
+        The LoadModel subclass.
+
+    Raises
+    ------
+    InputError
+        Naming ``aero.model`` if the name is unknown, or an installed plugin fails to load or
+        gives a model of another name.
+    """
     if name in _registered:
         return _registered[name]
     if name in BUILTIN:
@@ -91,7 +141,15 @@ def load_model_class(name: str) -> type[LoadModel]:
 
 
 def available_load_models() -> tuple[list[type[LoadModel]], dict]:
-    """The model classes that load, and {name: reason} for the installed plugins that do not."""
+    """The model classes that load, and the installed plugins that do not.
+
+    Returns
+    -------
+    models : list of type
+        LoadModel subclasses that load.
+    broken : dict
+        Name -> reason, for plugins that fail to load.
+    """
     models, broken = [], {}
     for n in model_names():
         try:
@@ -102,21 +160,73 @@ def available_load_models() -> tuple[list[type[LoadModel]], dict]:
 
 
 def unregister_load_model(name: str) -> None:
-    """Forget a model registered in code (a built-in one comes back when next asked for)."""
+    """Forget a model registered in code (a built-in one comes back when next asked for).
+
+    Parameters
+    ----------
+    name : str
+        Load-model name; unknown names are ignored.
+    """
     _registered.pop(name, None)
 
 
 def user_model(name: str) -> type[LoadModel] | None:
-    """The class of a model registered in this process beyond the built-in ones (a study sends it
-    to its workers, which register it too), or None for a built-in model."""
+    """The class of a model registered beyond the built-in ones, or None for a built-in model.
+
+    A study sends it to its workers, which register it too.
+
+    Parameters
+    ----------
+    name : str
+        Load-model name.
+
+    Returns
+    -------
+    type or None
+        The LoadModel subclass, or None if ``name`` is built in.
+
+    Raises
+    ------
+    InputError
+        If the name is unknown.
+    """
     return None if name in BUILTIN else load_model_class(name)
 
 
 def load_model(flyer, name: str | None = None, parameters: Mapping[str, float] | None = None) -> LoadModel:
-    """The load model ``name`` (default: the one the flyer's file names) for ``flyer``, with the
-    file's parameters for it and ``parameters`` on top. Every ``[aero.<model>]`` table of the
-    file is checked (names and ranges), so a misspelt model or parameter fails here with one
-    line."""
+    """The load model ``name`` for ``flyer``, with the file's parameters and ``parameters`` on top.
+
+    Every ``[aero.<model>]`` table of the file is checked (names and ranges), so a misspelt
+    model or parameter fails here with one line.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer the model is made for.
+    name : str, optional
+        Load-model name, or ``NAME:ARGUMENT`` for a model made from something (e.g.
+        ``surrogate:FILE.nc``); default the one the flyer's file names (``[aero] model``).
+    parameters : mapping of str to float, optional
+        Parameter values [each parameter's unit] that override the file's.
+
+    Returns
+    -------
+    LoadModel
+        The model.
+
+    Raises
+    ------
+    InputError
+        If a model or parameter name is unknown, a value is out of range, or the flyer's
+        kinematics are ones the model cannot take.
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> moth = flapdyn.load_flyer("hawkmoth")
+    >>> flapdyn.load_model(moth).name
+    'quasi_steady'
+    """
     setup = flyer.aero
     for other in setup.parameters:             # every table the file gives, used now or not
         if other not in model_names():
@@ -131,8 +241,23 @@ def load_model(flyer, name: str | None = None, parameters: Mapping[str, float] |
 
 
 def split_model_name(name: str) -> tuple[str, str | None]:
-    """``NAME`` or ``NAME:ARGUMENT`` (a model made from something, e.g. ``surrogate:FILE.nc``):
-    (NAME, ARGUMENT or None); InputError for an argument to a model that takes none."""
+    """Split ``NAME`` or ``NAME:ARGUMENT`` into (NAME, ARGUMENT or None).
+
+    Parameters
+    ----------
+    name : str
+        Model name, optionally with an argument (e.g. ``surrogate:FILE.nc``).
+
+    Returns
+    -------
+    tuple of (str, str or None)
+        The base name and the argument.
+
+    Raises
+    ------
+    InputError
+        If an argument is given to a model that takes none, or the base name is unknown.
+    """
     base, sep, argument = str(name).partition(":")
     if not sep:
         return base, None
@@ -143,16 +268,56 @@ def split_model_name(name: str) -> tuple[str, str | None]:
 
 
 def fixed_kinematics(name: str) -> bool:
-    """Whether the model ``name`` holds only for the kinematics it was made at (a surrogate): a
-    trim, which changes them, cannot use it."""
+    """Whether the model ``name`` holds only for the kinematics it was made at (a surrogate).
+
+    A trim, which changes the kinematics, cannot use such a model.
+
+    Parameters
+    ----------
+    name : str
+        Load-model name, optionally ``NAME:ARGUMENT``.
+
+    Returns
+    -------
+    bool
+        True for a fixed-kinematics model.
+
+    Raises
+    ------
+    InputError
+        If the name is unknown.
+    """
     return bool(getattr(load_model_class(split_model_name(name)[0]), "fixed_kinematics", False))
 
 
 def fixed_kinematics_values(flyer_name: str, values: dict, model_name) -> tuple[dict, str]:
-    """(flat dotted flyer values, note): for a fixed-kinematics model made from a file (a
-    surrogate, ``surrogate:FILE.nc``) the values of the flyer it was made at, in place of the
-    file's ``values``, since it holds only at those kinematics (run untrimmed); ``values`` and ""
-    for any other model. InputError when the model was made for another flyer."""
+    """The flyer values a model holds at: the made-at values for a fixed-kinematics model.
+
+    For a fixed-kinematics model made from a file (a surrogate, ``surrogate:FILE.nc``) these are
+    the values of the flyer it was made at, in place of the file's ``values``, since it holds only
+    at those kinematics (run untrimmed).
+
+    Parameters
+    ----------
+    flyer_name : str
+        Name of the flyer being analysed.
+    values : dict
+        Flat dotted flyer values (SI, ``*_deg`` in degrees).
+    model_name : str or None
+        Load-model name, optionally ``NAME:ARGUMENT``.
+
+    Returns
+    -------
+    values : dict
+        The values to build the flyer from (``values`` itself for any other model).
+    note : str
+        Why the flyer is not trimmed ("" for any other model).
+
+    Raises
+    ------
+    InputError
+        If the model was made for another flyer.
+    """
     if not isinstance(model_name, str) or not model_name or not fixed_kinematics(model_name):
         return values, ""
     base, argument = split_model_name(model_name)
@@ -167,5 +332,21 @@ def fixed_kinematics_values(flyer_name: str, values: dict, model_name) -> tuple[
 
 
 def as_load_model(subject) -> LoadModel:
-    """A LoadModel as it is, a Flyer as the model its file names (load_model)."""
+    """A LoadModel as it is, a Flyer as the model its file names (:func:`load_model`).
+
+    Parameters
+    ----------
+    subject : LoadModel or Flyer
+        A model, or a flyer.
+
+    Returns
+    -------
+    LoadModel
+        The model.
+
+    Raises
+    ------
+    InputError
+        As :func:`load_model`.
+    """
     return subject if isinstance(subject, LoadModel) else load_model(subject)

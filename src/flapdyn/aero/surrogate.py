@@ -49,14 +49,53 @@ KINEMATIC_TOLERANCE = 1e-9                         # rad
 
 @dataclass(frozen=True)
 class Surrogate:
-    """Identified coefficients in flapdyn body axes: ``equilibrium`` (3, h+1, 2) [N, N, N m],
-    ``linear`` and ``quadratic`` (3, 3, h+1, 2) per unit of the dimensionless perturbation
-    (output, axis, harmonic, cos/sin part; the sin part of harmonic 0 is 0). ``period`` [s],
-    ``u_ref`` [m/s], ``chord`` C_m [m], ``reference_state`` chi_ref (4,), ``ranges`` (3, 2): the
-    smallest and largest dimensionless perturbation of each axis the fit saw, ``hinge_offset``
-    x_h [m] of the fitted flyer, ``wing_motion`` (3, 16): the fitted flyer's stroke, pitch and
-    elevation angles [rad] at KINEMATIC_CHECK_PHASES, ``flyer_values``: the fitted flyer's flat dotted
-    flyer-file values (JSON-safe), ``attrs``: provenance (source, design, residuals summary)."""
+    """Identified coefficients of the seed-002 force surrogate (eqs 5-6), in flapdyn body axes.
+
+    F_i(t; p) = F_ie(t) + sum_j C_ij(t) p_j + sum_j D_ij(t) p_j^2 with every coefficient a Fourier
+    series in the wingbeat phase t / T, and p = (du / U_ref, dw / U_ref, dq C_m / U_ref) the
+    dimensionless perturbation from ``reference_state`` (module docstring).
+
+    Attributes
+    ----------
+    equilibrium : numpy.ndarray
+        Fourier coefficients of F_ie(t), shape (3, h+1, 2) (output X, Z, M; harmonic; cos/sin part;
+        the sin part of harmonic 0 is 0) [N, N, N m].
+    linear : numpy.ndarray
+        Fourier coefficients of C_ij(t), shape (3, 3, h+1, 2) (output, axis u, w, q, harmonic,
+        part) [N or N m per unit p].
+    quadratic : numpy.ndarray
+        Fourier coefficients of D_ij(t), shape (3, 3, h+1, 2) [N or N m per unit p^2].
+    period : float
+        Wingbeat period T [s].
+    u_ref : float
+        Reference speed U_ref = 2 Phi_pp f R [m/s].
+    chord : float
+        Mean chord C_m [m].
+    reference_state : numpy.ndarray
+        chi_ref = (u, w, q, theta) the perturbation is measured from, shape (4,)
+        [m/s, m/s, rad/s, rad].
+    ranges : numpy.ndarray
+        Smallest and largest dimensionless perturbation of each axis the fit saw, shape (3, 2) [-].
+    hinge_offset : float
+        x_h of the fitted flyer [m].
+    wing_motion : numpy.ndarray
+        The fitted flyer's stroke, pitch and elevation angles at KINEMATIC_CHECK_PHASES, shape
+        (3, 16) [rad].
+    flyer_name : str
+        Name of the fitted flyer.
+    flyer_values : dict
+        The fitted flyer's flat dotted flyer-file values (JSON-safe; SI, ``*_deg`` in degrees).
+    attrs : dict
+        Provenance (source, design, residuals summary).
+    runs : xarray.Dataset or None
+        The identification runs (histories, residuals) when read from a file.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Eqs 5-6.
+    """
 
     equilibrium: np.ndarray
     linear: np.ndarray
@@ -75,6 +114,7 @@ class Surrogate:
 
     @property
     def harmonics(self) -> int:
+        """Order h of the Fourier series."""
         return self.equilibrium.shape[1] - 1
 
     @property
@@ -83,13 +123,36 @@ class Surrogate:
         return np.array([self.u_ref, self.u_ref, self.u_ref / self.chord])
 
     def dimensionless(self, chi) -> np.ndarray:
-        """p (..., 3) of body states chi (..., 4)."""
+        """Dimensionless perturbation p of body states.
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (..., 4) [m/s, m/s, rad/s, rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            p (..., 3) = ((u - u_ref) / U_ref, (w - w_ref) / U_ref, (q - q_ref) C_m / U_ref) [-].
+        """
         chi = np.asarray(chi)
         return (chi[..., :3] - self.reference_state[:3]) / self.scales
 
     def evaluate(self, p, phase) -> np.ndarray:
-        """Loads (..., 3) at dimensionless perturbations p (..., 3) and phases (broadcasting
-        against p.shape[:-1]); complex-step safe (a polynomial in p)."""
+        """Loads at dimensionless perturbations and wingbeat phases (complex-step safe: a polynomial in p).
+
+        Parameters
+        ----------
+        p : array_like
+            Dimensionless perturbations (..., 3) [-].
+        phase : array_like
+            Wingbeat phases t / T [-], broadcasting against ``p.shape[:-1]``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Loads (..., 3): X, Z [N] and M [N m].
+        """
         phase = np.asarray(phase, dtype=float)
         n = np.arange(self.harmonics + 1)
         angle = 2.0 * np.pi * phase[..., None] * n                          # (..., h+1)
@@ -101,16 +164,40 @@ class Surrogate:
         return Fe + np.einsum("...ij,...j->...i", C, p) + np.einsum("...ij,...j->...i", D, p * p)
 
     def body_loads(self, chi, phase) -> Loads:
-        """X, Z, M at body states chi (..., 4) and phases broadcasting against chi.shape[:-1],
-        about the fitted flyer's centre of mass."""
+        """Loads at body states and wingbeat phases, about the fitted flyer's centre of mass.
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (..., 4) [m/s, m/s, rad/s, rad].
+        phase : array_like
+            Wingbeat phases t / T [-], broadcasting against ``chi.shape[:-1]``.
+
+        Returns
+        -------
+        Loads
+            X, Z [N] and M [N m].
+        """
         chi = np.asarray(chi)
         shape = np.broadcast_shapes(chi.shape[:-1], np.shape(phase))
         F = self.evaluate(np.broadcast_to(self.dimensionless(chi), shape + (3,)), np.broadcast_to(phase, shape))
         return Loads(F[..., 0], F[..., 1], F[..., 2])
 
     def series(self, term: str, phase) -> np.ndarray:
-        """One term's coefficient functions at ``phase`` (nt,): equilibrium (nt, 3), linear or
-        quadratic (nt, 3, 3) per unit p."""
+        """One term's coefficient functions at the given phases.
+
+        Parameters
+        ----------
+        term : {"equilibrium", "linear", "quadratic"}
+            The term.
+        phase : array_like
+            Wingbeat phases t / T (nt,) [-].
+
+        Returns
+        -------
+        numpy.ndarray
+            Equilibrium (nt, 3) [N, N, N m], or linear / quadratic (nt, 3, 3) per unit p or p^2.
+        """
         n = np.arange(self.harmonics + 1)
         angle = 2.0 * np.pi * np.asarray(phase, dtype=float)[..., None] * n
         basis = np.stack([np.cos(angle), np.sin(angle)], axis=-1)
@@ -120,8 +207,20 @@ class Surrogate:
 
 
 def wing_motion(flyer) -> np.ndarray:
-    """(3, 16) stroke, pitch and elevation angles [rad] of the flyer at KINEMATIC_CHECK_PHASES: a
-    surrogate holds only for a wing that moves the same."""
+    """Stroke, pitch and elevation angles of a flyer at KINEMATIC_CHECK_PHASES.
+
+    A surrogate holds only for a wing that moves the same.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (3, 16): phi, eta, theta [rad] (theta = 0 without elevation).
+    """
     k = flyer.kinematics
     ks = k.evaluate(KINEMATIC_CHECK_PHASES * k.period)
     theta = np.zeros_like(ks.phi) if ks.theta is None else ks.theta
@@ -129,14 +228,49 @@ def wing_motion(flyer) -> np.ndarray:
 
 
 class SurrogateState(NamedTuple):
-    """What a surrogate needs of the kinematics: the wingbeat phase t / T (mod 1)."""
+    """What a surrogate needs of the kinematics: the wingbeat phase.
+
+    Parameters
+    ----------
+    phase : numpy.ndarray
+        Wingbeat phase t / T + start phase, mod 1 [-].
+    """
 
     phase: np.ndarray
 
 
 class SurrogateModel(LoadModel):
-    """A Surrogate (module docstring) behind the load-model contract. ``argument``: the path of
-    the surrogate NetCDF file (``surrogate:PATH``), or give ``surrogate=`` a Surrogate object."""
+    """A :class:`Surrogate` behind the load-model contract (registered as ``surrogate``).
+
+    It holds only for the kinematics and wing it was identified at: it refuses a flyer whose wing
+    moves otherwise, and a trim that would change the kinematics. Another hinge offset is taken
+    by the moment shift of seed 002 Sec. 2.3, M' = M - dx_h Z.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (its kinematics must be the fitted ones; mass and pitch inertia may differ).
+    parameters : mapping, optional
+        Unused (the surrogate has no parameters); accepted for the contract.
+    argument : str, optional
+        Path of the surrogate NetCDF file (``surrogate:PATH``); needed unless ``surrogate`` is given.
+    surrogate : Surrogate, optional
+        The surrogate object itself.
+    start_phase : float
+        Wingbeat phase t / T [-] at the body's t = 0 (seed 002 Sec. 3.2); taken mod 1; default 0.
+
+    Raises
+    ------
+    InputError
+        If ``start_phase`` is not finite, no surrogate or file is given, the file cannot be read,
+        or the flyer's frequency, wing motion or flight condition differ from the fitted ones.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Eqs 5-6, Secs 2.3 and 3.2.
+    """
 
     name = "surrogate"
     title = "Fourier + linear + quadratic force surrogate identified from a force source"
@@ -182,8 +316,18 @@ class SurrogateModel(LoadModel):
         return SurrogateState(np.mod(np.asarray(t, dtype=float) / self.surrogate.period + self.start_phase, 1.0))
 
     def started_at(self, phase: float) -> "SurrogateModel":
-        """The same surrogate with the body's t = 0 at ``phase`` of the wingbeat (a start-phase
-        search or a simulation started there)."""
+        """The same surrogate with the body's t = 0 at ``phase`` of the wingbeat.
+
+        Parameters
+        ----------
+        phase : float
+            Wingbeat phase t / T [-] (taken mod 1).
+
+        Returns
+        -------
+        SurrogateModel
+            A shallow copy with the new start phase.
+        """
         new = object.__new__(type(self))
         new.__dict__.update(self.__dict__)
         new.start_phase = float(phase) % 1.0
@@ -218,13 +362,34 @@ class SurrogateModel(LoadModel):
 
     @classmethod
     def flyer_values(cls, argument: str) -> tuple[str, dict]:
-        """(name, flat dotted values) of the flyer the surrogate in ``argument`` was fitted to: the
-        command line builds that flyer, so its kinematics are the surrogate's."""
+        """Name and flat dotted values of the flyer the surrogate in ``argument`` was fitted to.
+
+        Parameters
+        ----------
+        argument : str
+            Path of the surrogate file.
+
+        Returns
+        -------
+        tuple of (str, dict)
+            Flyer name and its flyer-file values.
+        """
         s = read_surrogate(argument)
         return s.flyer_name, dict(s.flyer_values)
 
     def range_notes(self, chi) -> list[str]:
-        """Where body states chi (..., 4) leave the identified ranges of p (one note per axis)."""
+        """Where body states leave the identified ranges of p (one note per axis).
+
+        Parameters
+        ----------
+        chi : array_like
+            Body states (..., 4) [m/s, m/s, rad/s, rad].
+
+        Returns
+        -------
+        list of str
+            Notes; empty when every state is inside.
+        """
         s = self.surrogate
         p = np.real(s.dimensionless(np.asarray(chi)))
         notes = []
@@ -244,8 +409,16 @@ class SurrogateModel(LoadModel):
 
 
 class SurrogateBatch(BatchedLoads):
-    """Surrogate models of one Surrogate (e.g. one per start phase, or per body: mass, inertia,
-    hinge offset) evaluated as one array computation; others member by member."""
+    """Surrogate models evaluated as one array computation when they share one Surrogate.
+
+    For example one per start phase, or per body (mass, inertia, hinge offset); models of
+    different surrogates are evaluated member by member.
+
+    Parameters
+    ----------
+    models : sequence of SurrogateModel
+        The members.
+    """
 
     def __init__(self, models):
         super().__init__(models)
@@ -263,7 +436,15 @@ class SurrogateBatch(BatchedLoads):
 # ---------------------------------------------------------------------------- the file format
 
 def write_surrogate(s: Surrogate, path) -> None:
-    """The surrogate as a CF-1.10 NetCDF file (read back by read_surrogate)."""
+    """Write the surrogate as a CF-1.10 NetCDF file (read back by :func:`read_surrogate`).
+
+    Parameters
+    ----------
+    s : Surrogate
+        The surrogate.
+    path : str or path-like
+        Output file (written with the scipy NetCDF engine).
+    """
     import xarray as xr
 
     h = s.harmonics
@@ -313,7 +494,24 @@ _CACHE: dict = {}
 
 
 def read_surrogate(path) -> Surrogate:
-    """A surrogate file (write_surrogate); InputError naming the file for anything else."""
+    """Read a surrogate file written by :func:`write_surrogate` (cached by path, time and size).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The NetCDF file.
+
+    Returns
+    -------
+    Surrogate
+        The surrogate, with the identification runs when the file has them.
+
+    Raises
+    ------
+    InputError
+        Naming the file if it cannot be read, is not NetCDF, is not a flapdyn surrogate file, or
+        lacks a variable.
+    """
     path = os.fspath(path)
     try:
         stat = os.stat(path)

@@ -105,8 +105,17 @@ SEED001_REF64 = ("seed 001's value, from its reference 64, whose citation is not
 
 
 class SectionLoads(NamedTuple):
-    """Loads per unit span of one section in the wing frame: F_xw, F_zw [N/m], M_yw [N m/m] about
-    the hinge (module docstring for the axes)."""
+    """Loads per unit span of one section in the wing frame (module docstring for the axes).
+
+    Parameters
+    ----------
+    F_xw : numpy.ndarray
+        Force along the chord x_w (toward the leading edge) [N/m].
+    F_zw : numpy.ndarray
+        Force along z_w, normal to the chord [N/m].
+    M_yw : numpy.ndarray
+        Pitching moment about the hinge, positive pitch-up [N m/m].
+    """
 
     F_xw: np.ndarray
     F_zw: np.ndarray
@@ -115,10 +124,44 @@ class SectionLoads(NamedTuple):
 
 def section_loads(c, V_xw, V_zw, omega, a_zw, domega, *, rho: float, lift_slope: float, dx: float,
                   cd_0: float, cd_90: float) -> SectionLoads:
-    """The seed-001 section loads (module docstring): chord c [m], hinge velocity V_xw, V_zw [m/s],
-    pitch rate omega [rad/s], mid-chord acceleration a_zw [m/s^2], pitch acceleration domega
-    [rad/s^2], air density rho [kg/m^3], lift slope C_La [1/rad], dx = x0_hat - 1/4, drag
-    coefficients C_D0 = cd_0, C_Dpi/2 = cd_90. Arrays broadcast; complex-step safe."""
+    """The seed-001 refined section loads per unit span (module docstring).
+
+    Arrays broadcast against each other; complex-step safe.
+
+    Parameters
+    ----------
+    c : array_like
+        Chord [m].
+    V_xw, V_zw : array_like
+        Velocity of the section's hinge point relative to the air in the wing frame [m/s].
+    omega : array_like
+        Section pitch rate w [rad/s].
+    a_zw : array_like
+        Acceleration of the mid-chord point along z_w [m/s^2].
+    domega : array_like
+        Section pitch acceleration w' [rad/s^2].
+    rho : float
+        Air density [kg/m^3].
+    lift_slope : float
+        3-D lift-curve slope C_La [1/rad].
+    dx : float
+        Hinge behind the quarter chord, x0_hat - 1/4 [chords].
+    cd_0 : float
+        Drag coefficient at zero incidence C_D0 [-].
+    cd_90 : float
+        Drag coefficient normal to the flow C_Dpi/2 [-].
+
+    Returns
+    -------
+    SectionLoads
+        F_xw, F_zw [N/m] and M_yw [N m/m].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Materials and Methods, "Processing of the moth experimental data".
+    """
     m_a = 0.25 * math.pi * rho * c**2
     inv_speed = _inverse(cs_hypot(V_xw, V_zw))
     gamma = -0.5 * lift_slope * c * V_xw * V_zw * inv_speed + math.pi * (0.5 - dx) * c**2 * omega
@@ -137,8 +180,36 @@ def _inverse(speed):
 
 
 class UnsteadyModel(BladeElementModel):
-    """The seed-001 refined unsteady blade-element model (module docstring) on ``span_nodes``
-    nodes per wing: the wing's own span rule (Wing.span_nodes; seed 001 used 50 equal sections)."""
+    """The seed-001 refined unsteady blade-element model behind the load-model contract.
+
+    Translational and rotational circulation, C_D(alpha) drag, added mass, pitch damping and
+    apparent inertia (module docstring), registered as ``unsteady``; it needs smooth kinematics
+    (phi'' and eta''). Spanwise integration uses ``span_nodes`` nodes per wing (Wing.span_nodes;
+    seed 001 used 50 equal sections).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer the model is made for.
+    parameters : mapping of str to float, optional
+        ``cd_0`` (C_D0, default 0.07) and ``cd_90`` (C_Dpi/2, default 3.06) [-] of
+        C_D = C_D0 cos^2 alpha + C_Dpi/2 sin^2 alpha; they override the flyer file's
+        ``[aero.unsteady]`` table.
+    span_nodes : int
+        Quadrature nodes along the span of one wing; default ``SPAN_NODES`` (32).
+
+    Raises
+    ------
+    InputError
+        If a parameter is unknown or out of range [0, 10], or the stroke or pitch law is not
+        smooth (triangular stroke, instantaneous flips).
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Materials and Methods, "Processing of the moth experimental data".
+    """
 
     name = "unsteady"
     title = ("unsteady blade element: translational + rotational circulation, C_D(alpha) drag, added mass, "

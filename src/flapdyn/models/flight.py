@@ -32,6 +32,30 @@ def _is_number(x) -> bool:
 
 @dataclass(frozen=True)
 class FlightCondition:
+    """Flight speed, climb angle and the trim attitude of the body and the stroke plane.
+
+    The default is hover with a horizontal stroke plane and a level body, the setup of seeds 000
+    and 001. See the module docstring for the sign conventions.
+
+    Attributes
+    ----------
+    speed : float
+        U0 [m/s], the body's speed relative to still air; default 0 (hover).
+    climb_angle : float
+        gamma [rad], the flight path above the horizontal.
+    body_angle : float
+        chi [rad], the body x axis above the horizontal at trim (nose up positive); it is the trim
+        pitch theta0.
+    stroke_plane_angle : float
+        beta [rad], the stroke plane's inclination to the horizontal, positive when the downstroke
+        runs forward and down (Ellington 1984).
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range (models/flyer_schema.py; angles are
+        checked in degrees).
+    """
     speed: float = 0.0
     climb_angle: float = 0.0
     body_angle: float = 0.0
@@ -45,6 +69,7 @@ class FlightCondition:
 
     @property
     def hover(self) -> bool:
+        """True when the flight speed is zero."""
         return self.speed == 0.0
 
     @property
@@ -63,6 +88,7 @@ class FlightCondition:
         return self.speed * math.cos(a), self.speed * math.sin(a)
 
     def describe(self) -> str:
+        """One line describing the condition (speed [m/s] and angles [deg])."""
         if self.hover and not (self.body_angle or self.stroke_plane_angle):
             return "hover, horizontal stroke plane"
         text = "hover" if self.hover else f"{self.speed:g} m/s, climb {math.degrees(self.climb_angle):g} deg"

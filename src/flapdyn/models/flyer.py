@@ -16,7 +16,20 @@ from flapdyn.models.wing import Wing
 
 @dataclass(frozen=True)
 class Environment:
-    """Air density rho [kg/m^3] and gravitational acceleration g [m/s^2]."""
+    """The air and gravity a flyer flies in.
+
+    Attributes
+    ----------
+    air_density : float
+        Air density rho [kg/m^3]; default 1.225 (sea-level standard air).
+    gravity : float
+        Gravitational acceleration g [m/s^2]; default 9.81.
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range (models/flyer_schema.py).
+    """
 
     air_density: float = 1.225
     gravity: float = 9.81
@@ -28,10 +41,24 @@ class Environment:
 
 @dataclass(frozen=True)
 class AeroSetup:
-    """Which load model the flyer's file names (``[aero] model``, default the seed-000
-    quasi-steady model) and the parameter tables it gives for load models
-    (``[aero.<model>]``: model name -> parameter -> value, SI). The aero layer validates them
-    when it builds a model (aero.registry.load_model); this is plain data."""
+    """Which load model a flyer's file names and the parameters it gives for load models.
+
+    This is plain data: the aero layer validates the parameters when it builds a model
+    (:func:`flapdyn.aero.registry.load_model`).
+
+    Attributes
+    ----------
+    model : str
+        Name of the load model (``[aero] model`` in the flyer file); default ``"quasi_steady"``,
+        the seed-000 quasi-steady model.
+    parameters : dict
+        Parameter tables (``[aero.<model>]``): model name -> parameter name -> value [SI].
+
+    Raises
+    ------
+    InputError
+        If ``model`` is not a non-empty string.
+    """
 
     model: str = "quasi_steady"
     parameters: dict = field(default_factory=dict)
@@ -41,6 +68,20 @@ class AeroSetup:
             raise InputError("aero.model", self.model, "must be the name of a load model (flapdyn loads)")
 
     def with_parameters(self, model: str, values: dict) -> "AeroSetup":
+        """A copy with ``values`` merged into the parameter table of ``model``.
+
+        Parameters
+        ----------
+        model : str
+            Load-model name whose table is updated (created if absent).
+        values : dict
+            Parameter name -> value [SI].
+
+        Returns
+        -------
+        AeroSetup
+            The new setup; this one is unchanged.
+        """
         tables = {k: dict(v) for k, v in self.parameters.items()}
         tables.setdefault(model, {}).update(values)
         return replace(self, parameters=tables)
@@ -48,25 +89,78 @@ class AeroSetup:
 
 @dataclass(frozen=True)
 class AnalysisDefaults:
-    """How `flapdyn analyze` treats this flyer unless told otherwise."""
+    """How ``flapdyn analyze`` treats this flyer unless told otherwise.
+
+    Attributes
+    ----------
+    trim : str
+        Trim method: ``"sftc"`` (symmetric flapping, seed 000), ``"aftc"`` (asymmetric flapping)
+        or ``"none"``; default ``"sftc"``.
+    trim_for : tuple of str
+        Variables the flyer's own trim method solves for; default ``("alpha",)``.
+    """
 
     trim: str = "sftc"                 # 'sftc', 'aftc' or 'none'
     trim_for: tuple[str, ...] = ("alpha",)
 
     def variables(self, method: str) -> tuple[str, ...]:
-        """The variables a ``method`` trim solves for by default: this flyer's when the method is
-        its own, else the method's standard ones (DEFAULT_TRIM_VARIABLES)."""
+        """The variables a ``method`` trim solves for by default.
+
+        Parameters
+        ----------
+        method : str
+            Trim method (``"sftc"``, ``"aftc"`` or ``"none"``).
+
+        Returns
+        -------
+        tuple of str
+            This flyer's ``trim_for`` when ``method`` is its own trim method, else the method's
+            standard variables (``DEFAULT_TRIM_VARIABLES``).
+        """
         return tuple(self.trim_for) if method == self.trim else DEFAULT_TRIM_VARIABLES[method]
 
 
 # The variables each trim method solves for unless told otherwise: SFTC the pitch angle (seed 000),
-# AFTC both half-stroke pitch angles and the stroke offset (seed 003, Taha et al. 2014).
+# AFTC both half-stroke pitch angles and the stroke offset (seed 000, Taha et al. 2014, Sec. III.B).
 DEFAULT_TRIM_VARIABLES = {"sftc": ("alpha",), "aftc": ("alpha_d", "alpha_u", "offset"), "none": ()}
 
 
 @dataclass(frozen=True)
 class Flyer:
-    """Everything an analysis needs; values in SI, angles in radians."""
+    """Everything an analysis needs: wing, body, kinematics, air, flight condition and load model.
+
+    Values are SI, angles in radians. Load a species or a user's TOML file with
+    :func:`flapdyn.load_flyer` rather than building one by hand.
+
+    Attributes
+    ----------
+    name : str
+        Flyer name (the species file's name for bundled flyers).
+    wing : Wing
+        Planform of one wing.
+    body : Body
+        Mass, pitch inertia and hinge geometry.
+    kinematics : Kinematics
+        Flapping frequency and stroke, pitch and (optional) elevation laws.
+    environment : Environment
+        Air density [kg/m^3] and gravity [m/s^2].
+    aero : AeroSetup
+        The load model the file names and its parameters.
+    defaults : AnalysisDefaults
+        Default trim method and trim variables.
+    description : str
+        Free text.
+    flight : FlightCondition
+        Flight speed, climb, body and stroke-plane angles (hover by default).
+    sources : dict
+        Citation key -> reference text for the file's values (not compared for equality).
+
+    Raises
+    ------
+    InputError
+        If the pitch radius of gyration sqrt(I_y / m) is implausible against the wing length
+        (flyer_schema.RADIUS_OF_GYRATION).
+    """
 
     name: str
     wing: Wing
@@ -85,6 +179,18 @@ class Flyer:
         check_pitch_inertia(self.body.mass, self.body.pitch_inertia, self.wing.length)
 
     def replace(self, **changes) -> "Flyer":
+        """A copy with the given fields replaced (``dataclasses.replace``).
+
+        Parameters
+        ----------
+        **changes
+            Field name -> new value.
+
+        Returns
+        -------
+        Flyer
+            The new flyer (validated again).
+        """
         return replace(self, **changes)
 
     @property
@@ -98,16 +204,38 @@ class Flyer:
         return 0.5 * self.wing.lift_slope
 
     def k_factor(self, m: int, n: int) -> float:
-        """K_mn = (1/2) rho A I_mn = (1/4) rho C_La I_mn (seed 000; seed 001 M&M)."""
+        """K_mn = (1/2) rho A I_mn = (1/4) rho C_La I_mn [kg m^(m+n-2)] (seed 000; seed 001 M&M).
+
+        Parameters
+        ----------
+        m, n : int
+            Exponents of the wing's moment I_mn = integral of r^m c^n dr (``Wing.area_moment``).
+
+        Returns
+        -------
+        float
+            K_mn in SI units.
+        """
         return 0.5 * self.environment.air_density * self.lift_factor * self.wing.area_moment(m, n)
 
     def reference_speed(self) -> float:
-        """U_ref = mean wing speed at r2: 2 Phi_pp f r2 R = 4 Phi f r2_hat R [m/s] (Sun & Xiong 2005)."""
+        """U_ref = mean wing speed at r2: 2 Phi_pp f r2 R = 4 Phi f r2_hat R [m/s] (Sun & Xiong 2005).
+
+        Returns
+        -------
+        float
+            Reference speed [m/s] (Phi = stroke amplitude [rad], f = frequency [Hz]).
+        """
         return 4.0 * self.kinematics.stroke.amplitude * self.kinematics.frequency * self.wing.radius_of_moment(2) * self.wing.length
 
     def trim_state(self):
-        """chi0 = (u0, w0, 0, theta0): the body state at trim (models/flight.py); zero at level hover
-        (a read-only array, computed once per flyer)."""
+        """chi0 = (u0, w0, 0, theta0) [m/s, m/s, rad/s, rad]: the body state at trim.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (4,), read-only, computed once per flyer (models/flight.py); zero at level hover.
+        """
         cached = self.__dict__.get("_trim_state")
         if cached is None:
             import numpy as np

@@ -37,10 +37,24 @@ TWO_PI = 2.0 * math.pi
 
 
 class KinematicState(NamedTuple):
-    """Stroke and pitch angles [rad] and rates [rad/s] at the requested times; the second
-    derivatives [rad/s^2] only when asked for (Kinematics.evaluate(t, order=2)), else None.
-    The elevation theta, theta' (and theta'' at order 2) come last and are None when the
-    kinematics have no elevation (module docstring)."""
+    """Wing angles and their time derivatives at the requested times.
+
+    The second derivatives are filled only when asked for (``Kinematics.evaluate(t, order=2)``),
+    else None. The elevation theta, theta' (and theta'' at order 2) are None when the kinematics
+    have no elevation (module docstring). All arrays have the shape of ``t``.
+
+    Parameters
+    ----------
+    phi, dphi : numpy.ndarray
+        Stroke angle phi [rad] and rate phi' [rad/s].
+    eta, deta : numpy.ndarray
+        Wing pitch eta [rad] (flipped convention on the upstroke) and rate eta' [rad/s].
+    ddphi, ddeta : numpy.ndarray or None
+        phi'' and eta'' [rad/s^2] (order 2 only).
+    theta, dtheta, ddtheta : numpy.ndarray or None
+        Elevation theta [rad], theta' [rad/s] and theta'' [rad/s^2] (None without elevation;
+        theta'' only at order 2).
+    """
 
     phi: np.ndarray
     dphi: np.ndarray
@@ -54,8 +68,21 @@ class KinematicState(NamedTuple):
 
 
 def with_zero_elevation(ks: KinematicState) -> KinematicState:
-    """``ks`` with theta = theta' = 0 (and theta'' = 0 where ddphi is given) if it has no elevation:
-    a batch that mixes flyers with and without elevation evaluates them all on the elevation path."""
+    """The state with theta = theta' = 0 (and theta'' = 0 where ddphi is given) if it has no elevation.
+
+    A batch that mixes flyers with and without elevation then evaluates them all on the
+    elevation path.
+
+    Parameters
+    ----------
+    ks : KinematicState
+        Evaluated kinematics.
+
+    Returns
+    -------
+    KinematicState
+        ``ks`` itself if it has an elevation, else a copy with zero elevation arrays.
+    """
     if ks.theta is not None:
         return ks
     zero = np.zeros_like(ks.phi)
@@ -63,8 +90,20 @@ def with_zero_elevation(ks: KinematicState) -> KinematicState:
 
 
 def require_no_elevation(kinematics: "Kinematics", what: str) -> None:
-    """InputError naming kinematics.elevation for a method that assumes the wing stays in the
-    stroke plane (``what``: the method, as the message names it)."""
+    """Refuse kinematics with an elevation for a method that assumes the wing stays in the stroke plane.
+
+    Parameters
+    ----------
+    kinematics : Kinematics
+        The flyer's kinematics.
+    what : str
+        The method, as the error message names it.
+
+    Raises
+    ------
+    InputError
+        Naming ``kinematics.elevation`` if ``kinematics.elevation`` is not None.
+    """
     if kinematics.elevation is not None:
         raise InputError("kinematics.elevation", kinematics.elevation.describe(),
                          f"{what}: the wing must stay in the stroke plane (no elevation); remove the "
@@ -89,7 +128,22 @@ def _is_num(x) -> bool:
 
 @dataclass(frozen=True)
 class StrokeLaw:
-    """Base stroke law: amplitude Phi [rad], offset phi0 [rad], phase psi [rad]."""
+    """Base stroke law phi(t) = phi0 + Phi s(2 pi f t + psi) with a unit shape s.
+
+    Attributes
+    ----------
+    amplitude : float
+        Stroke amplitude Phi [rad] (half the peak-to-peak stroke).
+    offset : float
+        Mean stroke angle phi0 [rad]; default 0.
+    phase : float
+        Phase psi [rad]; default 0.
+
+    Raises
+    ------
+    InputError
+        If an angle lies outside the flyer-file schema's range (checked in degrees).
+    """
 
     amplitude: float
     offset: float = 0.0
@@ -123,19 +177,32 @@ class StrokeLaw:
         return self.amplitude * (TWO_PI * frequency) ** 2 * self.curvature(tau)
 
     def with_amplitude(self, amplitude: float) -> "StrokeLaw":
+        """A copy with amplitude Phi = ``amplitude`` [rad]."""
         return replace(self, amplitude=amplitude)
 
     def with_offset(self, offset: float) -> "StrokeLaw":
+        """A copy with offset phi0 = ``offset`` [rad]."""
         return replace(self, offset=offset)
 
     def describe(self) -> str:
+        """One line: waveform, amplitude and offset [deg]."""
         return (f"{self.waveform}, amplitude {math.degrees(self.amplitude):.4g} deg, "
                 f"offset {math.degrees(self.offset):.4g} deg")
 
 
 @dataclass(frozen=True)
 class HarmonicStroke(StrokeLaw):
-    """phi = phi0 + Phi cos(2 pi f t + psi)."""
+    """Harmonic stroke phi = phi0 + Phi cos(2 pi f t + psi).
+
+    Attributes
+    ----------
+    amplitude : float
+        Stroke amplitude Phi [rad].
+    offset : float
+        Mean stroke angle phi0 [rad]; default 0.
+    phase : float
+        Phase psi [rad]; default 0 (Sun et al. 2007's phi0 - Phi cos(2 pi f t) is psi = pi).
+    """
 
     waveform = "harmonic"
 
@@ -148,7 +215,17 @@ class HarmonicStroke(StrokeLaw):
 
 @dataclass(frozen=True)
 class TriangularStroke(StrokeLaw):
-    """Triangle wave with constant |phi'| = 4 Phi f, peak phi0 + Phi at tau = 0."""
+    """Triangle-wave stroke with constant |phi'| = 4 Phi f and peak phi0 + Phi at 2 pi f t + psi = 0.
+
+    Attributes
+    ----------
+    amplitude : float
+        Stroke amplitude Phi [rad].
+    offset : float
+        Mean stroke angle phi0 [rad]; default 0.
+    phase : float
+        Phase psi [rad]; default 0.
+    """
 
     waveform = "triangular"
 
@@ -166,8 +243,21 @@ class TriangularStroke(StrokeLaw):
 
 @dataclass(frozen=True)
 class FourierStroke(StrokeLaw):
-    """phi = phi0 + Phi * s(tau), s = sum_k (a_k cos k tau + b_k sin k tau), normalized so that
-    (max s - min s) / 2 = 1. Build it with ``FourierStroke.from_series``.
+    """Fourier-series stroke phi = phi0 + Phi s(tau), s = sum_k (a_k cos k tau + b_k sin k tau).
+
+    The shape is normalized so that (max s - min s) / 2 = 1. Build it with
+    :meth:`FourierStroke.from_series`.
+
+    Attributes
+    ----------
+    amplitude : float
+        Half the peak-to-peak stroke Phi [rad].
+    offset : float
+        Mean stroke angle phi0 [rad].
+    phase : float
+        Phase psi [rad] of tau = 2 pi f t + psi.
+    cos_coeffs, sin_coeffs : tuple of float
+        Normalized coefficients a_k, b_k [-] of harmonics k = 1, 2, ....
     """
 
     cos_coeffs: tuple[float, ...] = (1.0,)
@@ -176,7 +266,27 @@ class FourierStroke(StrokeLaw):
 
     @classmethod
     def from_series(cls, cos_deg, sin_deg, offset_deg=0.0, phase_deg=0.0) -> "FourierStroke":
-        """Series coefficients of phi - phi0 in degrees for harmonics k = 1, 2, ...."""
+        """Build the stroke from series coefficients of phi - phi0 in degrees.
+
+        Parameters
+        ----------
+        cos_deg, sin_deg : sequence of float
+            Cosine and sine coefficients [deg] of harmonics k = 1, 2, ....
+        offset_deg : float
+            Mean stroke angle phi0 [deg].
+        phase_deg : float
+            Phase psi [deg].
+
+        Returns
+        -------
+        FourierStroke
+            The normalized law (amplitude = half the peak-to-peak of the series [rad]).
+
+        Raises
+        ------
+        InputError
+            If a coefficient is out of range or all coefficients are zero.
+        """
         a = [check_item("kinematics.stroke.cos_deg", i, v) for i, v in enumerate(cos_deg)]
         b = [check_item("kinematics.stroke.sin_deg", i, v) for i, v in enumerate(sin_deg)]
         if not any(a) and not any(b):
@@ -256,15 +366,35 @@ class PitchLaw:
 
 @dataclass(frozen=True)
 class PiecewisePitch(PitchLaw):
-    """Constant angle of attack per half-stroke, alpha_d (downstroke) and alpha_u (upstroke) [rad],
-    joined by rotation phases of length rotation_fraction * T centred on each stroke reversal.
+    """Constant angle of attack per half-stroke joined by rotation phases at the reversals.
 
-    During a rotation starting at t_r: eta = eta_before + d_eta [tau - sin(2 pi tau) / (2 pi)],
+    Rotation phases last rotation_fraction * T and are centred on each stroke reversal. During a
+    rotation starting at t_r: eta = eta_before + d_eta [tau - sin(2 pi tau) / (2 pi)],
     tau = (t - t_r) / dt_r (Sun et al. 2007, as written in seed 000); d_eta takes the wing from
     alpha_d to pi - alpha_u at the front reversal and back at the rear one. So
     eta' = d_eta / dt_r (1 - cos 2 pi tau) and eta'' = d_eta / dt_r^2 2 pi sin(2 pi tau) inside a
     rotation, both zero outside (eta'' jumps at the rotation edges; eta' is continuous).
     rotation_fraction = 0 gives the piecewise-constant pitch of seed 000 Sec. IV (eta' = 0).
+
+    Attributes
+    ----------
+    downstroke : float
+        Downstroke angle of attack alpha_d [rad].
+    upstroke : float
+        Upstroke angle of attack alpha_u [rad] (eta = pi - alpha_u there).
+    rotation_fraction : float
+        Duration of each rotation as a fraction of the period T [-]; default 0 (instantaneous flip).
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range; when evaluated, if the stroke does not
+        reverse exactly twice per cycle.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978.
     """
 
     downstroke: float
@@ -278,6 +408,7 @@ class PiecewisePitch(PitchLaw):
 
     @property
     def symmetric(self) -> bool:
+        """True when alpha_d equals alpha_u."""
         return abs(self.downstroke - self.upstroke) < 1e-15
 
     def _reversal_times(self, reversals) -> tuple[float, float]:
@@ -325,6 +456,7 @@ class PiecewisePitch(PitchLaw):
         return (self.rotation_fraction,)
 
     def breakpoints(self, frequency, reversals) -> list[float]:
+        """Rotation start and end times in [0, T) [s] (none without rotation phases)."""
         period = 1.0 / frequency
         dt_r = self.rotation_fraction * period
         if dt_r == 0:
@@ -332,6 +464,7 @@ class PiecewisePitch(PitchLaw):
         return [(tr + s * 0.5 * dt_r) % period for tr, _ in reversals for s in (-1.0, 1.0)]
 
     def describe(self) -> str:
+        """One line: alpha_d, alpha_u [deg] and the rotation fraction."""
         text = (f"piecewise, alpha_d {math.degrees(self.downstroke):.4g} deg, "
                 f"alpha_u {math.degrees(self.upstroke):.4g} deg")
         if self.rotation_fraction:
@@ -341,8 +474,24 @@ class PiecewisePitch(PitchLaw):
 
 @dataclass(frozen=True)
 class FourierPitch(PitchLaw):
-    """eta(t) = eta0 + sum_k (a_k cos k tau + b_k sin k tau), tau = 2 pi f t + psi [rad],
-    in the flipped convention (eta > 90 deg on the upstroke)."""
+    """Fourier-series wing pitch eta(t) = eta0 + sum_k (a_k cos k tau + b_k sin k tau).
+
+    tau = 2 pi f t + psi; the flipped convention holds (eta > 90 deg on the upstroke).
+
+    Attributes
+    ----------
+    mean : float
+        Mean pitch eta0 [rad].
+    cos_coeffs, sin_coeffs : tuple of float
+        Coefficients a_k, b_k [rad] of harmonics k = 1, 2, ....
+    phase : float
+        Phase psi [rad]; default 0.
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range (checked in degrees).
+    """
 
     mean: float
     cos_coeffs: tuple[float, ...] = ()
@@ -369,18 +518,42 @@ class FourierPitch(PitchLaw):
         return ()
 
     def breakpoints(self, frequency, reversals):
+        """None: a Fourier pitch law is smooth (empty list)."""
         return []
 
     def describe(self) -> str:
+        """One line: mean pitch [deg] and the number of harmonics."""
         return f"Fourier, mean {math.degrees(self.mean):.4g} deg, {max(len(self.cos_coeffs), len(self.sin_coeffs))} harmonics"
 
 
 @dataclass(frozen=True)
 class FourierElevation:
-    """theta(t) = theta0 + sum_k (a_k cos k tau + b_k sin k tau), tau = 2 pi f t + psi [rad]: the
-    elevation out of the stroke plane, positive toward its upper normal (module docstring); a
-    second harmonic traces a figure of eight in (phi, theta). Build it from a flyer file's
-    [kinematics.elevation] table (models/species.py) or directly, in radians."""
+    """Fourier-series elevation theta(t) = theta0 + sum_k (a_k cos k tau + b_k sin k tau).
+
+    tau = 2 pi f t + psi [rad]. The elevation is out of the stroke plane, positive toward its upper
+    normal (module docstring); a second harmonic traces a figure of eight in (phi, theta). Build it
+    from a flyer file's [kinematics.elevation] table (models/species.py) or directly, in radians.
+    Seed 002 (Sec. 2.1, Fig. 3) gives its hawkmoth's elevation this way.
+
+    Attributes
+    ----------
+    mean : float
+        Mean elevation theta0 [rad]; default 0.
+    cos_coeffs, sin_coeffs : tuple of float
+        Coefficients a_k, b_k [rad] of harmonics k = 1, 2, ....
+    phase : float
+        Phase psi [rad]; default 0.
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range (checked in degrees).
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+    """
 
     mean: float = 0.0
     cos_coeffs: tuple[float, ...] = ()
@@ -407,6 +580,7 @@ class FourierElevation:
         return (TWO_PI * frequency) ** 2 * _fourier_curvature(self._tau(t, frequency), self.cos_coeffs, self.sin_coeffs)
 
     def describe(self) -> str:
+        """One line: mean elevation [deg] and the number of harmonics."""
         return (f"Fourier, mean {math.degrees(self.mean):.4g} deg, "
                 f"{max(len(self.cos_coeffs), len(self.sin_coeffs))} harmonics")
 
@@ -426,8 +600,26 @@ def _remember(key, value) -> None:
 
 @dataclass(frozen=True)
 class Kinematics:
-    """Flapping frequency f [Hz], stroke law, pitch law and (optionally) elevation law, in the
-    stroke plane (tilted by the flight condition, models/flight.py); no elevation by default."""
+    """Flapping frequency, stroke law, pitch law and (optionally) elevation law.
+
+    The angles are in the stroke plane, which the flight condition tilts (models/flight.py).
+
+    Attributes
+    ----------
+    frequency : float
+        Flapping frequency f [Hz].
+    stroke : StrokeLaw
+        Stroke angle law phi(t) [rad].
+    pitch : PitchLaw
+        Wing pitch law eta(t) [rad].
+    elevation : FourierElevation or None
+        Elevation law theta(t) [rad]; default None (the wing stays in the stroke plane).
+
+    Raises
+    ------
+    InputError
+        If the frequency lies outside the flyer-file schema's range.
+    """
 
     frequency: float
     stroke: StrokeLaw
@@ -439,6 +631,7 @@ class Kinematics:
 
     @property
     def period(self) -> float:
+        """Flapping period T = 1/f [s]."""
         return 1.0 / self.frequency
 
     def reversals(self) -> list[tuple[float, str]]:
@@ -448,9 +641,30 @@ class Kinematics:
                       for tau, kind in self.stroke.shape_reversals())
 
     def evaluate(self, t, order: int = 1) -> KinematicState:
-        """Angles and rates at times t [s]; with order=2 also phi'', eta'' (and theta'') [rad/s^2]. The
-        impulses of a triangular stroke's reversals and of instantaneous flips (rotation_fraction
-        0) are not represented: their second derivatives are zero in between."""
+        """Angles and rates at times t; with order=2 also the second derivatives.
+
+        The impulses of a triangular stroke's reversals and of instantaneous flips (rotation_fraction
+        0) are not represented: their second derivatives are zero in between.
+
+        Parameters
+        ----------
+        t : array_like
+            Times [s].
+        order : int
+            1 (angles [rad] and rates [rad/s]) or 2 (also phi'', eta'', theta'' [rad/s^2]).
+
+        Returns
+        -------
+        KinematicState
+            The evaluated state, arrays of the shape of ``t``.
+
+        Raises
+        ------
+        ValueError
+            If ``order`` is not 1 or 2.
+        InputError
+            If a piecewise pitch law meets a stroke without exactly two reversals per cycle.
+        """
         phi, dphi = self.stroke.angle(t, self.frequency)
         eta, deta = self.pitch.angle(t, self.frequency, self.reversals())
         if order not in (1, 2):
@@ -478,8 +692,20 @@ class Kinematics:
         return _TIMING[key]
 
     def cycle_quadrature(self, nodes_per_segment: int = 24) -> tuple[np.ndarray, np.ndarray]:
-        """Gauss-Legendre nodes over one period, split at the breakpoints, and weights that sum
-        to 1 (so sum(w * f(t)) is the cycle mean of f)."""
+        """Gauss-Legendre nodes over one period, split at the breakpoints.
+
+        Parameters
+        ----------
+        nodes_per_segment : int
+            Gauss nodes between consecutive breakpoints.
+
+        Returns
+        -------
+        t : numpy.ndarray
+            Nodes in one period [s] (read-only).
+        w : numpy.ndarray
+            Weights [-] that sum to 1, so ``sum(w * f(t))`` is the cycle mean of f.
+        """
         key = ("quadrature", self.frequency, self.stroke, type(self.pitch), self.pitch.timing(), nodes_per_segment)
         if key not in _TIMING:
             edges = self.breakpoints()
@@ -492,8 +718,10 @@ class Kinematics:
         return _TIMING[key]
 
     def replace(self, **changes) -> "Kinematics":
+        """A copy with the given fields replaced (``dataclasses.replace``)."""
         return replace(self, **changes)
 
     def describe(self) -> str:
+        """One line: frequency [Hz] and the stroke, pitch and elevation laws."""
         text = f"f {self.frequency:.4g} Hz; stroke {self.stroke.describe()}; pitch {self.pitch.describe()}"
         return text if self.elevation is None else f"{text}; elevation {self.elevation.describe()}"

@@ -28,7 +28,42 @@ DRIVES = ("flapping", "propeller")
 
 @dataclass(frozen=True)
 class RigGeometry:
-    """Masses, lengths and friction of the rig [SI]."""
+    """Masses, lengths and friction of the 2-DOF pendulum rig of seed 004 [SI].
+
+    Attributes
+    ----------
+    body_mass : float
+        m, body with its drive [kg].
+    rod_mass : float
+        m_rod, the uniform rod [kg].
+    rod_length : float
+        L, pivot to pin [m].
+    cg_offset : float
+        e_g, body CG behind the pin along the body axis [m].
+    thrust_offset : float
+        e_T, thrust line above the pin [m].
+    thrust_inclination : float
+        delta, thrust axis from the body axis, nose-up positive [rad].
+    body_inertia : float
+        I_b, body pitch inertia about its CG [kg m^2].
+    pivot_friction : float
+        c_gamma, viscous friction of the rod pivot [N m s].
+    pin_friction : float
+        c_p, viscous friction of the body pin [N m s].
+    gravity : float
+        g [m/s^2]; default 9.81.
+
+    Raises
+    ------
+    InputError
+        If a value is not a number or lies outside its range (lengths, masses, inertia and gravity
+        > 0; frictions >= 0; thrust inclination in (-90, 90) deg).
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+    """
 
     body_mass: float            # m: body with its drive [kg]
     rod_mass: float             # m_rod: uniform rod [kg]
@@ -58,7 +93,25 @@ class RigGeometry:
 
 @dataclass(frozen=True)
 class Observation:
-    """One of the thesis's recorded cases."""
+    """One of the thesis's recorded rig cases (seed 004).
+
+    Attributes
+    ----------
+    drive : str
+        ``"flapping"`` or ``"propeller"``.
+    frequency : float or None
+        Flapping frequency [Hz] (None: not given).
+    gamma : float or None
+        Equilibrium pendulum angle [rad] (None: not given).
+    theta : float or None
+        Equilibrium body pitch [rad] (None: not given).
+    stable : bool or None
+        Whether the case was observed stable (None: not stated).
+    source : str
+        Key of the rig file's ``[sources]`` entry.
+    note : str
+        Free text.
+    """
 
     drive: str                  # "flapping" or "propeller"
     frequency: float | None     # flapping frequency [Hz] (None: not given)
@@ -71,7 +124,29 @@ class Observation:
 
 @dataclass(frozen=True)
 class RigFile:
-    """A parsed rig file: geometry, the mechanism's flyer file, the propeller, the observations."""
+    """A parsed rig file: geometry, the mechanism's flyer file, the propeller, the observations.
+
+    Attributes
+    ----------
+    name : str
+        Rig name (the file's ``name``, else its stem).
+    geometry : RigGeometry
+        Masses, lengths and friction [SI].
+    mechanism_flyer : pathlib.Path
+        Flyer file of the flapping mechanism (next to the rig file).
+    propeller : dict
+        ``disk_radius`` [m] and ``station`` [m] (ahead of the pin along the thrust axis).
+    observations : tuple of Observation
+        The recorded cases.
+    sources : dict
+        Citation key -> reference text.
+    citations : dict
+        Dotted key -> (source key, note).
+    origin : str
+        Path of the file that was read.
+    wing_inertia : tuple of float
+        (mechanism.wing_mass [kg] per wing, mechanism.wing_cm_radius [m]); (0, 0) when not given.
+    """
 
     name: str
     geometry: RigGeometry
@@ -85,6 +160,13 @@ class RigFile:
 
 
 def rig_data_dir() -> Path:
+    """Folder of the rig files shipped with flapdyn (``flapdyn/data/rigs``).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+    """
     return Path(str(resources.files("flapdyn") / "data" / "rigs"))
 
 
@@ -133,7 +215,31 @@ def _observation(entry: dict, sources: dict, i: int) -> Observation:
 
 
 def load_rig(name_or_path: str | Path = "kiani_rig") -> RigFile:
-    """Read a rig file by shipped name or path (one-line InputError naming the field on bad input)."""
+    """Read a rig file by shipped name or path.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A shipped rig's name (default ``"kiani_rig"``) or the path of a ``.toml`` rig file. Values
+        are cited tables ``{ value = ..., source = "key", note = "..." }``, SI except ``*_deg``.
+
+    Returns
+    -------
+    RigFile
+        The parsed, validated rig.
+
+    Raises
+    ------
+    InputError
+        One line naming the field: missing or invalid file, invalid TOML, an uncited value, an
+        estimate whose note does not start with "estimate:", a value out of range, an unknown drive
+        or a missing mechanism flyer file.
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+    """
     path = _resolve(name_or_path)
     try:
         raw = tomllib.loads(path.read_text())

@@ -33,7 +33,23 @@ TABLE_VALUED = {s.key for s in schema.SPECS if s.kind == schema.TABLE}   # field
 
 @dataclass(frozen=True)
 class FlyerFile:
-    """The parsed, merged data of one flyer file: values by dotted key and their citations."""
+    """The parsed, merged data of one flyer file: values by dotted key and their citations.
+
+    Attributes
+    ----------
+    name : str
+        Flyer name (the file's ``name``, else its stem).
+    values : dict
+        Dotted key (e.g. ``"kinematics.frequency"``) -> value, as written in the file (SI, except
+        keys ending in ``_deg``), merged over the files it ``extends``.
+    sources : dict
+        Citation key -> reference text (the ``[sources]`` tables).
+    citations : dict
+        Dotted key -> ``{"source": key, "note": text}`` (and ``"unknown": True`` for a value the
+        source does not give) for each cited value.
+    origin : str
+        Path of the file that was read.
+    """
 
     name: str
     values: dict
@@ -43,11 +59,25 @@ class FlyerFile:
 
 
 def data_dir() -> Path:
+    """Folder of the flyer files shipped with flapdyn (``flapdyn/data/flyers``).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+    """
     return Path(str(resources.files("flapdyn") / "data" / "flyers"))
 
 
 def list_species() -> list[dict]:
-    """Name, species, description and path of every shipped flyer file."""
+    """Name, species, description and path of every shipped flyer file.
+
+    Returns
+    -------
+    list of dict
+        One dict per file with keys ``name``, ``species``, ``description`` and ``path``, sorted by
+        file name.
+    """
     out = []
     for path in sorted(data_dir().glob("*.toml")):
         raw = read_flyer_file(path.stem)
@@ -94,7 +124,24 @@ def _parse(path: Path) -> dict:
 
 
 def read_flyer_file(name_or_path: str, _seen: tuple = ()) -> FlyerFile:
-    """Parse a flyer file (following ``extends``) into flat dotted keys with citations."""
+    """Parse a flyer file (following ``extends``) into flat dotted keys with citations.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A shipped flyer's name (see :func:`list_species`) or the path of a TOML file.
+
+    Returns
+    -------
+    FlyerFile
+        The merged values and citations (not yet validated against the schema).
+
+    Raises
+    ------
+    InputError
+        If the file is unknown, unreadable, not UTF-8 or malformed TOML, has an unknown key or a bad
+        cited-value table, names a source it does not define, or its ``extends`` chain is circular.
+    """
     path = _resolve(name_or_path)
     if str(path.resolve()) in _seen:
         raise InputError("extends", str(name_or_path), "circular extends chain")
@@ -211,15 +258,61 @@ def _leaf(dotted: str, val):
 
 
 def load_flyer(name_or_path: str = "hawkmoth", overrides: dict | None = None) -> Flyer:
-    """Build a Flyer from a shipped name or a TOML path; ``overrides`` maps dotted keys
-    (e.g. ``"kinematics.frequency"``) to values applied before validation."""
+    """Build a Flyer from a shipped name or a TOML path.
+
+    Parameters
+    ----------
+    name_or_path : str or path-like
+        A shipped flyer's name (:func:`list_species`; default ``"hawkmoth"``) or the path of a
+        TOML flyer file (docs/flyer-files.md).
+    overrides : dict, optional
+        Dotted key (e.g. ``"kinematics.frequency"``) -> value, applied before validation; values
+        in the file's units (SI, degrees for keys ending in ``_deg``).
+
+    Returns
+    -------
+    Flyer
+        The validated flyer, SI units and radians inside; ``Flyer.sources`` records the file, its
+        references and which values were overridden.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or parsed, an override is not a flyer field, or a value fails
+        the schema (unknown key, type, range, required field).
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> moth = flapdyn.load_flyer("hawkmoth", overrides={"kinematics.frequency": 26.0})
+    >>> moth.kinematics.frequency
+    26.0
+    """
     data = read_flyer_file(name_or_path)
     return build_flyer(data.name, with_overrides(data.values, overrides), data)
 
 
 def with_overrides(values: dict, overrides: dict | None) -> dict:
-    """A copy of the flat dotted ``values`` with ``overrides`` applied; each key must be a field
-    of the schema or a load-model parameter ``aero.<model>.<parameter>`` (InputError otherwise)."""
+    """A copy of the flat dotted ``values`` with ``overrides`` applied.
+
+    Parameters
+    ----------
+    values : dict
+        Dotted key -> value, as in :attr:`FlyerFile.values`.
+    overrides : dict or None
+        Dotted key -> new value; each key must be a field of the schema or a load-model
+        parameter ``aero.<model>.<parameter>``.
+
+    Returns
+    -------
+    dict
+        The new values (a deep copy; ``values`` is unchanged).
+
+    Raises
+    ------
+    InputError
+        If a key is not a flyer field that can be overridden.
+    """
     values = copy.deepcopy(values)
     for key, val in (overrides or {}).items():
         key = LEGACY_AERO.get(key, key)
@@ -230,8 +323,30 @@ def with_overrides(values: dict, overrides: dict | None) -> dict:
 
 
 def build_flyer(name: str, values: dict, data: FlyerFile | None = None) -> Flyer:
-    """Validate flat dotted values against the schema (flyer_schema.validate_values: unknown
-    values, types, ranges, required fields) and construct the Flyer."""
+    """Validate flat dotted values against the schema and construct the Flyer.
+
+    The checks are flyer_schema.validate_values: unknown values, types, ranges, required fields.
+
+    Parameters
+    ----------
+    name : str
+        Flyer name.
+    values : dict
+        Dotted key -> value (SI, degrees for keys ending in ``_deg``).
+    data : FlyerFile, optional
+        The file the values came from; its references and citations go into ``Flyer.sources``
+        (values that differ from the file's are marked as overrides).
+
+    Returns
+    -------
+    Flyer
+        The validated flyer.
+
+    Raises
+    ------
+    InputError
+        If a value fails the schema.
+    """
     v = schema.validate_values(values)
     sources = {}
     if data is not None:                # a value set over the file's (an override) loses the file's citation

@@ -74,6 +74,25 @@ class EllingtonBeta(ChordLaw):
     c/c_bar = r^(nu-1) (1-r)^(gamma-1) / B(nu, gamma) with
     nu = r1 [r1 (1-r1)/(r2^2 - r1^2) - 1], gamma = (1-r1) [r1 (1-r1)/(r2^2 - r1^2) - 1]
     (Ellington 1984; seed 001 eq. 11, where the garbled "(-r)" is (1-r)).
+
+    Attributes
+    ----------
+    r1 : float
+        Nondimensional radius of the first moment of area, r1_hat [-].
+    r2 : float
+        Nondimensional radius of the second moment of area, r2_hat [-].
+
+    Raises
+    ------
+    InputError
+        If r1 or r2 is out of the schema's range, r2 <= r1, or r2 >= sqrt(r1) (no beta law).
+
+    References
+    ----------
+    .. [1] Ellington, C. P. (1984). The aerodynamics of hovering insect flight. II. Morphological
+       parameters. Phil. Trans. R. Soc. Lond. B 305, 17-40.
+    .. [2] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502 (eq. 11).
     """
 
     r1: float
@@ -155,6 +174,19 @@ class Tabulated(ChordLaw):
 
     ``chord_m`` are chords in metres; they are normalized by their own mean, so the table sets
     the shape and ``Wing.area`` sets the size (the table's own mean chord is ``table_mean_chord``).
+
+    Attributes
+    ----------
+    r_hat : tuple of float
+        Spanwise stations r/R [-], strictly increasing from 0 to 1.
+    chord_m : tuple of float
+        Chord at each station [m], >= 0 and not all zero.
+
+    Raises
+    ------
+    InputError
+        If the lists differ in length, have fewer than 2 stations, hold non-finite values, the
+        stations do not increase from 0 to 1, or a chord is negative (or all are zero).
     """
 
     r_hat: tuple[float, ...]
@@ -205,6 +237,25 @@ def lift_slope_3d(aspect_ratio: float, lift_slope_2d: float = 2 * math.pi) -> fl
 
     C_La = pi AR / (1 + sqrt((pi AR / a0)^2 + 1)) (Taha, Hajj & Beran 2014; seed 000 eq. 2),
     with AR = R / c_bar for one wing.
+
+    Parameters
+    ----------
+    aspect_ratio : float
+        Aspect ratio AR = R^2 / S of one wing [-].
+    lift_slope_2d : float
+        2-D (section) lift-curve slope a0 [1/rad]; default 2 pi.
+
+    Returns
+    -------
+    float
+        3-D lift-curve slope C_La [1/rad].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Beran, P. S. (2014). State-space representation of the
+       unsteady aerodynamics of flapping flight. Aerosp. Sci. Technol. (seed 000 ref. 23).
+    .. [2] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978 (eq. 2).
     """
     p = math.pi * aspect_ratio
     return p / (1.0 + math.sqrt((p / lift_slope_2d) ** 2 + 1.0))
@@ -214,8 +265,25 @@ def lift_slope_3d(aspect_ratio: float, lift_slope_2d: float = 2 * math.pi) -> fl
 class Wing:
     """One wing (the flyer has two, mirror images).
 
-    length R [m], area S of one wing [m^2], chord law (normalized), 2-D lift slope a0 [1/rad]
-    and an optional 3-D lift slope override [1/rad].
+    Attributes
+    ----------
+    length : float
+        Wing length R [m].
+    area : float
+        Area S of one wing [m^2].
+    chord_law : ChordLaw
+        Normalized chord distribution c/c_bar(r/R).
+    lift_slope_2d : float
+        2-D lift-curve slope a0 [1/rad]; default 2 pi.
+    lift_slope_override : float or None
+        3-D lift slope C_La [1/rad] to use instead of extended lifting line
+        (:func:`lift_slope_3d`); default None.
+
+    Raises
+    ------
+    InputError
+        If a value lies outside the flyer-file schema's range or ``chord_law`` is not a
+        :class:`ChordLaw`.
     """
 
     length: float

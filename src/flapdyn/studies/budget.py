@@ -92,9 +92,44 @@ TERMS = ("averaged_stiffness", "vibrational_stiffness", "stiffness_cross", "tota
 
 @dataclass(frozen=True)
 class DerivativeCycle:
-    """M_Vx and M_q over one wingbeat: means, oscillation half peak-to-peak and rms [SI per unit
-    inertia], their nondimensional forms (M_Vx by 1/(R T) as seed 001 Fig. 3, M_q by 1/T), and
-    k_theta of seed 001 eq. 6 [1/s^2] (and k_theta T^2)."""
+    """M_Vx and M_q over one wingbeat, and k_theta of seed 001 eq. 6.
+
+    Dimensional values are per unit pitch inertia; the nondimensional forms scale M_Vx by
+    1/(R T) (as seed 001 Fig. 3) and M_q by 1/T.
+
+    Attributes
+    ----------
+    hover_pitch_rad : float
+        theta0 of M_Vx = M_u cos theta0 + M_w sin theta0 [rad].
+    M_Vx_mean : float
+        Cycle mean of M_Vx [1/(m s)].
+    M_Vx_osc_amplitude : float
+        Half peak-to-peak of Delta M_Vx [1/(m s)].
+    M_Vx_osc_rms : float
+        rms of Delta M_Vx [1/(m s)].
+    M_q_mean : float
+        Cycle mean of M_q [1/s].
+    M_q_osc_amplitude : float
+        Half peak-to-peak of Delta M_q [1/s].
+    M_q_osc_rms : float
+        rms of Delta M_q [1/s].
+    M_Vx_mean_RT, M_Vx_osc_amplitude_RT : float
+        The M_Vx values times R T [-].
+    M_q_mean_T, M_q_osc_amplitude_T : float
+        The M_q values times T [-].
+    k_theta : float
+        Vibrational pitch stiffness of seed 001 eq. 6 [1/s^2].
+    k_theta_T2 : float
+        k_theta T^2 [-].
+    units : dict
+        Field -> unit.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Eq. 6, Fig. 3.
+    """
 
     hover_pitch_rad: float
     M_Vx_mean: float
@@ -116,11 +151,34 @@ class DerivativeCycle:
 
 @dataclass(frozen=True)
 class Synchronization:
-    """Delta V_x against Delta M_Vx and the stroke over the first ``cycles`` wingbeats.
-    corr_*: Pearson correlation coefficients; phase_lag_*_deg: how far the 2 f harmonic of
-    Delta V_x lags that of the reference [deg of the 2 f oscillation, (-180, 180]; 0 in phase,
-    180 anti-phase]; time_lag_*_s the same as a time; restoring_fraction: share of the window in
-    which Delta M_Vx * Delta V_x opposes the disturbance."""
+    """Delta V_x against Delta M_Vx and the stroke over the first wingbeats (seed 001 Fig. 6).
+
+    Attributes
+    ----------
+    cycles : int
+        Wingbeats compared.
+    corr_dV_dM : float
+        Pearson correlation of Delta V_x with Delta M_Vx [-].
+    phase_lag_dV_dM_deg : float
+        How far the 2 f harmonic of Delta V_x lags that of Delta M_Vx [deg of the 2 f oscillation,
+        (-180, 180]; 0 in phase, 180 anti-phase].
+    corr_dV_arm : float
+        Correlation of Delta V_x with the stroke position (tip arm) [-].
+    corr_dV_signed_arm : float
+        Correlation with the signed arm -sign(phi') Delta arm [-].
+    phase_lag_dV_signed_arm_deg : float
+        Lag of Delta V_x's 2 f harmonic behind the signed arm's [deg].
+    time_lag_dV_signed_arm_s : float
+        The same as a time [s].
+    restoring_fraction : float
+        Share of the window in which Delta M_Vx Delta V_x opposes the disturbance [-].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Fig. 6.
+    """
 
     cycles: int
     corr_dV_dM: float
@@ -134,8 +192,53 @@ class Synchronization:
 
 @dataclass(frozen=True)
 class RestoringBudget:
-    """First-cycle restoring-moment budget of one disturbance (see the module docstring).
-    ``terms``: name -> normalized value <p> T^2 / delta [-]; ``moments_N_m``: name -> I_y <p> [N m]."""
+    """First-cycle restoring-moment budget of one disturbance (module docstring; seed 001 Fig. 7).
+
+    Attributes
+    ----------
+    flyer : str
+        Flyer name.
+    disturbance : dict
+        The disturbance (u0, w0 [m/s], q0 [deg/s], theta0 [deg], as named by its keys).
+    normalize_by : str
+        Component that sets delta ("u", "w", "q" or "theta").
+    delta : float
+        Signed nondimensional size of the disturbance [-].
+    delta_text : str
+        How delta was formed.
+    split : str
+        "bandpass", "cycle_mean" or "running_mean".
+    split_method : str
+        The split in words.
+    speed : str
+        "horizontal" or "body".
+    baseline : str
+        What was subtracted (the undisturbed run, or nothing).
+    about : str
+        Where the disturbance was added ("hover" or "orbit").
+    window_s : tuple of float
+        The first-cycle window [s].
+    period_s : float
+        Wingbeat period T [s].
+    pitch_inertia_kg_m2 : float
+        I_y [kg m^2].
+    terms : dict
+        Term name -> normalized value <p> T^2 / delta [-] (negative: restoring).
+    moments_N_m : dict
+        Term name -> I_y <p> [N m].
+    derivatives : DerivativeCycle
+        M_Vx and M_q over the wingbeat.
+    synchronization : Synchronization
+        Delta V_x against Delta M_Vx and the stroke.
+    notes : tuple of str
+        Caveats in plain words.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Figs 3, 6E-F and 7; eq. 6.
+    """
 
     flyer: str
     disturbance: dict
@@ -173,7 +276,20 @@ class RestoringBudget:
 # ---------------------------------------------------------------- pieces
 
 def speed_derivative(ds, theta0: float = 0.0) -> np.ndarray:
-    """M_Vx(t) = M_u cos theta0 + M_w sin theta0 on the dataset's time grid [1/(m s)]."""
+    """M_Vx(t) = M_u cos theta0 + M_w sin theta0 on a simulation's time grid.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`~flapdyn.studies.simulation.simulate_flyer` Dataset (with M_u, M_w).
+    theta0 : float
+        Hover pitch angle [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        M_Vx [1/(m s)].
+    """
     return ds["M_u"].values * math.cos(theta0) + ds["M_w"].values * math.sin(theta0)
 
 
@@ -188,9 +304,32 @@ def _mean(t, x, sel):
 
 
 def k_theta_eq6(t, m_vx, period: float, gravity: float = 9.81) -> float:
-    """k_theta = (g / 2T) int_0^T [M_Vx(t) t - int_0^t M_Vx] dt (seed 001 eq. 6) [1/s^2] from
-    samples of M_Vx over one period (trapezoid rule, time origin at the first sample); zero when
-    M_Vx is constant."""
+    """Vibrational pitch stiffness k_theta = (g / 2T) int_0^T [M_Vx(t) t - int_0^t M_Vx] dt (seed 001 eq. 6).
+
+    Trapezoid rule, time origin at the first sample; zero when M_Vx is constant.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times over one period [s].
+    m_vx : array_like
+        M_Vx at those times [1/(m s)].
+    period : float
+        T [s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float
+        k_theta [1/s^2].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Eq. 6.
+    """
     t = np.asarray(t, dtype=float) - t[0]
     m = np.asarray(m_vx, dtype=float)
     cum = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (m[1:] + m[:-1]))])
@@ -198,7 +337,24 @@ def k_theta_eq6(t, m_vx, period: float, gravity: float = 9.81) -> float:
 
 
 def derivative_cycle(ds, wing_length: float, theta0: float = 0.0, gravity: float = 9.81) -> DerivativeCycle:
-    """M_Vx and M_q over the first wingbeat of the dataset (see DerivativeCycle)."""
+    """M_Vx and M_q over the first wingbeat of a simulation (see :class:`DerivativeCycle`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`~flapdyn.studies.simulation.simulate_flyer` Dataset.
+    wing_length : float
+        R [m].
+    theta0 : float
+        Hover pitch angle [rad].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    DerivativeCycle
+        Means, oscillation sizes and k_theta.
+    """
     t = ds["time"].values
     T = float(ds.attrs["period_s"])
     sel = _first_cycle(t, T)
@@ -263,11 +419,49 @@ def _lag_deg(t, x, ref, f2, cycles):
 def restoring_budget(ds, run: int = 0, *, baseline_run: int | None = None, split: str = "bandpass",
                      speed: str = "horizontal", normalize_by: str | None = None, wing_length: float | None = None,
                      theta0: float = 0.0, sync_cycles: int = 2, gravity: float = 9.81) -> RestoringBudget:
-    """First-cycle restoring-moment budget of run ``run`` of a simulate_flyer Dataset (see the
-    module docstring for every term and its normalization). ``baseline_run``: index of an
-    undisturbed run from the same reference state to subtract (None: use the raw state).
-    ``wing_length`` R [m] (default ds.attrs["wing_length_m"]) scales u0, w0 and M_Vx; ``theta0``
-    [rad] the hover pitch angle of M_Vx = M_u cos theta0 + M_w sin theta0."""
+    """First-cycle restoring-moment budget of one run of a simulation (module docstring).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`~flapdyn.studies.simulation.simulate_flyer` Dataset.
+    run : int
+        Index of the disturbed run.
+    baseline_run : int, optional
+        Index of an undisturbed run from the same reference state to subtract (None: use the raw
+        state).
+    split : {"bandpass", "cycle_mean", "running_mean"}
+        How V_x and q split into mean and oscillation.
+    speed : {"horizontal", "body"}
+        Which V_x.
+    normalize_by : {"u", "w", "q", "theta"}, optional
+        Component that sets delta; default the one of largest nondimensional size.
+    wing_length : float, optional
+        R [m] (default ``ds.attrs["wing_length_m"]``); scales u0, w0 and M_Vx.
+    theta0 : float
+        Hover pitch angle of M_Vx = M_u cos theta0 + M_w sin theta0 [rad].
+    sync_cycles : int
+        Wingbeats of the synchronization, >= 1.
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    RestoringBudget
+        The budget.
+
+    Raises
+    ------
+    InputError
+        For an unknown option, a run index out of range, a baseline run that is disturbed or the
+        same run, no wing length, a zero disturbance, or fewer simulated cycles than needed.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Fig. 7.
+    """
     if split not in SPLITS:
         raise InputError("split", split, f"allowed: {', '.join(SPLITS)}")
     if speed not in SPEEDS:
@@ -377,9 +571,38 @@ FIG7_DISTURBANCES = {"theta0 = -5 deg": (0.0, 0.0, 0.0, -5.0), "q0 = -60 deg/s":
 
 def simulate_for_budget(model, disturbances, *, cycles: int = DEFAULT_CYCLES, about: str = "hover",
                         baseline: bool = True, aero: str = "linearized", steps_per_period: int | None = None):
-    """Simulate the (trimmed) flyer of a load model (or a flyer with its own model) from each
-    disturbance [u, w, q, theta] (SI; shape (4,) or (B, 4)) and, when ``baseline``, an undisturbed
-    run last; returns (Dataset, baseline run index or None)."""
+    """Simulate a trimmed flyer from each disturbance and, when ``baseline``, an undisturbed run last.
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        A load model of the trimmed flyer, or a flyer (its file's model).
+    disturbances : array_like
+        [u, w, q, theta] [m/s, m/s, rad/s, rad], shape (4,) or (B, 4).
+    cycles : int
+        Wingbeats.
+    about : {"hover", "orbit"}
+        What the disturbances are added to.
+    baseline : bool
+        Add an undisturbed run.
+    aero : {"linearized", "full"}
+        Loads form (:func:`~flapdyn.studies.simulation.simulate_flyer`).
+    steps_per_period : int, optional
+        Steps per wingbeat.
+
+    Returns
+    -------
+    ds : xarray.Dataset
+        The simulation.
+    baseline_run : int or None
+        Index of the undisturbed run.
+
+    Raises
+    ------
+    InputError
+        For disturbances that are not rows [u, w, q, theta], or as
+        :func:`~flapdyn.studies.simulation.simulate_flyer`.
+    """
     from flapdyn.aero.registry import as_load_model
     from flapdyn.studies.simulation import simulate_flyer
 
@@ -399,9 +622,49 @@ def flyer_budgets(model, disturbances, *, cycles: int = DEFAULT_CYCLES, about: s
                   baseline: bool = True, split: str = "bandpass", speed: str = "horizontal",
                   normalize_by: str | None = None, sync_cycles: int = 2, aero: str = "linearized",
                   steps_per_period: int | None = None) -> list[RestoringBudget]:
-    """One RestoringBudget per disturbance [u, w, q, theta] (SI; shape (4,) or (B, 4)) of the
-    (trimmed) flyer of a load model (or a flyer with its own model), simulated together with an
-    undisturbed run when ``baseline``."""
+    """One RestoringBudget per disturbance of a trimmed flyer, simulated with an undisturbed run.
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        A load model of the trimmed flyer, or a flyer (its file's model).
+    disturbances : array_like
+        [u, w, q, theta] [m/s, m/s, rad/s, rad], shape (4,) or (B, 4).
+    cycles : int
+        Wingbeats.
+    about : {"hover", "orbit"}
+        What the disturbances are added to.
+    baseline : bool
+        Subtract an undisturbed run.
+    split : {"bandpass", "cycle_mean", "running_mean"}
+        How V_x and q split into mean and oscillation.
+    speed : {"horizontal", "body"}
+        Which V_x.
+    normalize_by : {"u", "w", "q", "theta"}, optional
+        Component that sets delta.
+    sync_cycles : int
+        Wingbeats of the synchronization.
+    aero : {"linearized", "full"}
+        Loads form.
+    steps_per_period : int, optional
+        Steps per wingbeat.
+
+    Returns
+    -------
+    list of RestoringBudget
+        One per disturbance.
+
+    Raises
+    ------
+    InputError
+        As :func:`simulate_for_budget` and :func:`restoring_budget`.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Figs 3, 6 and 7.
+    """
     from flapdyn.aero.registry import as_load_model
 
     model = as_load_model(model)

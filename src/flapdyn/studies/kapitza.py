@@ -81,37 +81,156 @@ def _root(fn, lo, hi, what: str) -> float:
 
 # ---------------------------------------------------------------- exact (Mathieu) reference
 def mathieu_parameters(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY) -> tuple[float, float]:
-    """(a, q) of the Mathieu form theta'' + (a - 2 q cos 2 tau) theta = 0, tau = omega t / 2:
-    a = -4 g / (l omega^2), q = 2 A / l (dimensionless)."""
+    """(a, q) of the Mathieu form theta'' + (a - 2 q cos 2 tau) theta = 0, tau = omega t / 2.
+
+    a = -4 g / (l omega^2), q = 2 A / l.
+
+    Parameters
+    ----------
+    length : float
+        Pendulum length l [m].
+    amplitude : float
+        Pivot amplitude A [m].
+    frequency : float
+        Pivot angular frequency omega [rad/s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    tuple of float
+        (a, q) [-].
+    """
     return -4.0 * gravity / (length * frequency ** 2), 2.0 * amplitude / length
 
 
 def mathieu_critical_frequency(length: float, amplitude: float, gravity: float = GRAVITY) -> float:
-    """Exact critical frequency [rad/s]: a(omega) = a0(q), omega = sqrt(-4 g / (l a0(2 A / l)))."""
+    """Exact critical pivot frequency of the upright: a(omega) = a0(q).
+
+    omega = sqrt(-4 g / (l a0(2 A / l))), a0 = SciPy's ``mathieu_a(0, q)``.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m], with 1e-5 <= A / l < 0.454.
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float
+        omega_c [rad/s].
+
+    Raises
+    ------
+    InputError
+        For a length, amplitude or gravity out of range.
+    """
     l, A, _, g = _checked(length, amplitude, None, gravity)
     a0 = float(mathieu_a(0, 2.0 * A / l))
     return math.sqrt(-4.0 * g / (l * a0))
 
 
 def mathieu_stable(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY) -> bool:
+    """Whether the upright is stable by the exact (Mathieu) boundary, a > a0(q).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    bool
+        True when stable.
+    """
     a, q = mathieu_parameters(length, amplitude, frequency, gravity)
     return bool(a > float(mathieu_a(0, q)))
 
 
 # ---------------------------------------------------------------- classical averaging (seed 004 eq. 4.4)
 def averaging_critical_frequency(length: float, amplitude: float, gravity: float = GRAVITY) -> float:
-    """omega_c = sqrt(2 g l) / A [rad/s] (seed 004: stable for omega > sqrt(2 g l) / A)."""
+    """Critical frequency of classical second-order averaging, omega_c = sqrt(2 g l) / A.
+
+    Seed 004: the upright is stable for omega > sqrt(2 g l) / A.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float
+        omega_c [rad/s].
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.1, eq. 4.4.
+    """
     l, A, _, g = validate_kapitza(length, amplitude, None, gravity)
     return math.sqrt(2.0 * g * l) / A
 
 
 def averaged_stiffness(length: float, amplitude: float, frequency: float) -> float:
-    """Vibrational stiffness k = A^2 omega^2 / (2 l^2) [1/s^2] of seed 004 eq. 4.4."""
+    """Vibrational stiffness k = A^2 omega^2 / (2 l^2) of seed 004 eq. 4.4 (its garbled stiffness restored).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+
+    Returns
+    -------
+    float
+        k [1/s^2].
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.1, eq. 4.4.
+    """
     return (amplitude * frequency) ** 2 / (2.0 * length ** 2)
 
 
 def averaged_slow_frequency(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY) -> float:
-    """nu = sqrt(A^2 omega^2 / (2 l^2) - g / l) [rad/s]; NaN where the averaged upright is unstable."""
+    """Slow frequency of the averaged upright, nu = sqrt(A^2 omega^2 / (2 l^2) - g / l).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float
+        nu [rad/s]; NaN where the averaged upright is unstable.
+    """
     net = averaged_stiffness(length, amplitude, frequency) - gravity / length
     return math.sqrt(net) if net > 0 else math.nan
 
@@ -119,9 +238,38 @@ def averaged_slow_frequency(length: float, amplitude: float, frequency: float, g
 # ---------------------------------------------------------------- chronological series (Lambda_1..3)
 def chronological_matrices(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY,
                            grid: CycleGrid | None = None, phase: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(L1, L2, L3): the matrices of Lambda_1, Lambda_2, Lambda_3 of the linear Kapitza system,
+    """The matrices L1, L2, L3 of Lambda_1, Lambda_2, Lambda_3 of the linear Kapitza system.
+
     Lambda_k(x) = L_k x, computed numerically by flapdyn.analysis.averaging (columns at unit x),
-    with the running integrals started at the phase ``phase`` of cos(omega t + phase)."""
+    with the running integrals started at the phase ``phase`` of cos(omega t + phase)
+    (chronological series, seed 001 eq. 5).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+    grid : CycleGrid, optional
+        Quadrature grid over the cycle.
+    phase : float
+        Phase of the pivot motion at the time origin [rad].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (L1, L2, L3), each (2, 2), for x = (theta, theta') [entries 1/s, 1/s^2].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Eq. 5.
+    """
     system = kapitza_system(length, amplitude, frequency, gravity, nonlinear=False, phase=phase)
     grid = grid or system.cycle_grid()
     terms = [averaging_terms(system, e, grid, third=True) for e in np.eye(2)]
@@ -130,7 +278,26 @@ def chronological_matrices(length: float, amplitude: float, frequency: float, gr
 
 def chronological_matrix(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY,
                          phase: float = 0.0) -> np.ndarray:
-    """L1 + L2 + L3, the linear averaged system to third order [1/s, 1/s^2 entries]."""
+    """L1 + L2 + L3, the linear averaged system to third order.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+    phase : float
+        Phase of the pivot motion at the time origin [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        (2, 2) [entries 1/s, 1/s^2].
+    """
     return sum(chronological_matrices(length, amplitude, frequency, gravity, phase=phase))
 
 
@@ -140,9 +307,32 @@ def _averaged_stable(eigenvalues: np.ndarray, matrix: np.ndarray) -> bool:
 
 def chronological_critical_frequency(length: float, amplitude: float, gravity: float = GRAVITY,
                                      phase: float = 0.0) -> float:
-    """Root of det(L1 + L2 + L3) in omega [rad/s]: saddle (det < 0) below, centre above. From the
-    cosine origin (phase 0) the closed form is sqrt(2 g l (1 + 2 A / l)) / A; from the sine origin
-    (phase pi/2) the series reproduces classical averaging, sqrt(2 g l) / A."""
+    """Root in omega of det(L1 + L2 + L3): saddle (det < 0) below, centre above.
+
+    From the cosine origin (phase 0) the closed form is sqrt(2 g l (1 + 2 A / l)) / A; from the
+    sine origin (phase pi/2) the series reproduces classical averaging, sqrt(2 g l) / A.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m], with 1e-5 <= A / l < 0.454.
+    gravity : float
+        g [m/s^2].
+    phase : float
+        Phase of the pivot motion at the time origin [rad].
+
+    Returns
+    -------
+    float
+        omega_c [rad/s].
+
+    Raises
+    ------
+    InputError
+        For inputs out of range, or no sign change between 0.5 and 2 times the averaging estimate.
+    """
     l, A, _, g = _checked(length, amplitude, None, gravity)
     w_avg = math.sqrt(2.0 * g * l) / A
     return _root(lambda w: float(np.linalg.det(chronological_matrix(l, A, w, g, phase))), 0.5 * w_avg, 2.0 * w_avg,
@@ -152,10 +342,31 @@ def chronological_critical_frequency(length: float, amplitude: float, gravity: f
 # ---------------------------------------------------------------- Floquet
 def kapitza_floquet(length: float, amplitude: float, frequency: float, gravity: float = GRAVITY,
                     steps: int = FLOQUET_STEPS, quiet: bool = False) -> FloquetResult:
-    """Floquet analysis of the linear periodic system about the upright theta = 0. ``quiet``: no
-    RuntimeWarning when not converged (the result's ``note`` still says so). Near the critical
-    frequency the multipliers approach a double +1, where they are sensitive (square root) to
-    integration errors while trace(M) is not."""
+    """Floquet analysis of the linear periodic system about the upright theta = 0.
+
+    Near the critical frequency the multipliers approach a double +1, where they are sensitive
+    (square root) to integration errors while trace(M) is not.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+    steps : int
+        Integration steps per period.
+    quiet : bool
+        No RuntimeWarning when not converged (the result's ``note`` still says so).
+
+    Returns
+    -------
+    FloquetResult
+        Monodromy matrix, multipliers [-] and exponents [1/s].
+    """
     system = kapitza_system(length, amplitude, frequency, gravity, nonlinear=False)
     if not quiet:
         return linear_floquet(system, steps=steps, segments=FLOQUET_SEGMENTS)
@@ -165,14 +376,37 @@ def kapitza_floquet(length: float, amplitude: float, frequency: float, gravity: 
 
 
 def floquet_stable(result: FloquetResult) -> bool:
-    """Upright (neutrally) stable: a complex pair of multipliers, trace(M)^2 < 4 det(M) (|mu| = 1
-    up to the integrator's error in det M = 1)."""
+    """Whether the upright is (neutrally) stable: a complex pair of multipliers, trace(M)^2 < 4 det(M).
+
+    |mu| = 1 up to the integrator's error in det M = 1.
+
+    Parameters
+    ----------
+    result : FloquetResult
+        :func:`kapitza_floquet`.
+
+    Returns
+    -------
+    bool
+        True when stable.
+    """
     M = result.monodromy
     return bool(np.trace(M) ** 2 < 4.0 * np.linalg.det(M))
 
 
 def floquet_slow_frequency(result: FloquetResult) -> float:
-    """nu = |arg mu| / T [rad/s] of the multiplier pair exp(+-i nu T); NaN when unstable."""
+    """Slow frequency nu = |arg mu| / T of the multiplier pair exp(+-i nu T).
+
+    Parameters
+    ----------
+    result : FloquetResult
+        :func:`kapitza_floquet`.
+
+    Returns
+    -------
+    float
+        nu [rad/s]; NaN when unstable.
+    """
     if not floquet_stable(result):
         return math.nan
     return float(np.max(np.abs(np.angle(result.multipliers)))) / result.period
@@ -180,8 +414,31 @@ def floquet_slow_frequency(result: FloquetResult) -> float:
 
 def floquet_critical_frequency(length: float, amplitude: float, gravity: float = GRAVITY,
                                steps: int = FLOQUET_STEPS) -> float:
-    """omega [rad/s] where trace(M) = 2 (a double multiplier +1): brentq between 0.5 and 2 times the
-    averaging estimate (the bracket holds for A / l < 0.454)."""
+    """Pivot frequency where trace(M) = 2 (a double multiplier +1), by brentq.
+
+    The bracket is 0.5 to 2 times the averaging estimate (it holds for A / l < 0.454).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m], with 1e-5 <= A / l < 0.454.
+    gravity : float
+        g [m/s^2].
+    steps : int
+        Integration steps per period.
+
+    Returns
+    -------
+    float
+        omega_c [rad/s].
+
+    Raises
+    ------
+    InputError
+        For inputs out of range, or no sign change in the bracket.
+    """
     l, A, _, g = _checked(length, amplitude, None, gravity)
     w_avg = math.sqrt(2.0 * g * l) / A
 
@@ -202,7 +459,21 @@ def _num(x):
 
 @dataclass(frozen=True)
 class KapitzaCritical:
-    """Critical pivot frequencies [rad/s] by each method."""
+    """Critical pivot frequencies by each method.
+
+    Attributes
+    ----------
+    averaging : float
+        Classical second-order averaging, sqrt(2 g l) / A [rad/s].
+    chronological_third_order : float
+        det(L1 + L2 + L3) = 0 from the cosine origin [rad/s].
+    floquet : float
+        trace(M) = 2 [rad/s].
+    mathieu : float
+        The exact boundary a = a0(q) [rad/s].
+    chronological_third_order_sine_origin : float
+        The third-order series from the sine origin [rad/s] (NaN: not computed).
+    """
 
     averaging: float
     chronological_third_order: float
@@ -218,7 +489,31 @@ class KapitzaCritical:
 
 @dataclass(frozen=True)
 class KapitzaPoint:
-    """The four methods at one pivot frequency."""
+    """The four methods at one pivot frequency.
+
+    Attributes
+    ----------
+    frequency : float
+        omega [rad/s].
+    mathieu_a, mathieu_q : float
+        Mathieu parameters a, q [-].
+    mathieu_a0 : float
+        a0(q) [-]: stable for a > a0.
+    averaging_stiffness : float
+        A^2 omega^2 / (2 l^2) [1/s^2].
+    averaging_eigenvalues : numpy.ndarray
+        +-sqrt(g/l - k) [1/s].
+    chronological_matrix : numpy.ndarray
+        L1 + L2 + L3, (2, 2) [entries 1/s, 1/s^2].
+    chronological_eigenvalues : numpy.ndarray
+        Its eigenvalues [1/s].
+    floquet : FloquetResult
+        :func:`kapitza_floquet`.
+    stable : dict
+        Method -> bool.
+    slow_frequency : dict
+        Method -> nu [rad/s] or NaN.
+    """
 
     frequency: float                       # omega [rad/s]
     mathieu_a: float
@@ -235,6 +530,29 @@ class KapitzaPoint:
 
 @dataclass(frozen=True)
 class KapitzaResult:
+    """Kapitza pendulum analysis: critical frequencies and, optionally, one pivot frequency.
+
+    Attributes
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    gravity : float
+        g [m/s^2].
+    critical : KapitzaCritical
+        Critical frequencies by every method.
+    point : KapitzaPoint or None
+        The methods at the requested frequency (None: none requested).
+    floquet_steps : int
+        Integration steps per period of the Floquet analyses.
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.1.
+    """
     length: float
     amplitude: float
     gravity: float
@@ -243,6 +561,7 @@ class KapitzaResult:
     floquet_steps: int = FLOQUET_STEPS
 
     def as_dict(self) -> dict:
+        """JSON-ready dict (finite floats, bools, lists; NaN as None)."""
         l, A, g = self.length, self.amplitude, self.gravity
         c = self.critical
         out = {
@@ -289,8 +608,41 @@ class KapitzaResult:
 
 def kapitza_analysis(length: float, amplitude: float, frequency: float | None = None, gravity: float = GRAVITY,
                      steps: int = FLOQUET_STEPS) -> KapitzaResult:
-    """Critical frequencies by every method and, when ``frequency`` [rad/s] is given, each method's
-    verdict, eigenvalues / multipliers and slow frequency there."""
+    """The Kapitza pendulum by every method: critical frequencies, and verdicts at one frequency.
+
+    Classical averaging, the chronological series, Floquet and the exact Mathieu boundary (module
+    docstring); at ``frequency`` each method's verdict, eigenvalues / multipliers and slow frequency.
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m], with 1e-5 <= A / l < 0.454.
+    frequency : float, optional
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+    steps : int
+        Integration steps per period of the Floquet analyses.
+
+    Returns
+    -------
+    KapitzaResult
+        The analysis.
+
+    Raises
+    ------
+    InputError
+        For a length, amplitude, frequency or gravity out of range (a frequency so low that the
+        pendulum falls by more than e^50 within one period included).
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.1, eqs 4.3-4.4.
+    """
     l, A, w, g = _checked(length, amplitude, frequency, gravity)
     critical = KapitzaCritical(averaging=averaging_critical_frequency(l, A, g),
                                chronological_third_order=chronological_critical_frequency(l, A, g),
@@ -321,5 +673,29 @@ def kapitza_analysis(length: float, amplitude: float, frequency: float | None = 
 
 def kapitza_report(length: float, amplitude: float, frequency: float | None = None, gravity: float = GRAVITY,
                    steps: int = FLOQUET_STEPS) -> dict:
-    """kapitza_analysis(...).as_dict(): JSON-ready (finite floats, bools, lists; NaN as None)."""
+    """:func:`kapitza_analysis` as a JSON-ready dict (finite floats, bools, lists; NaN as None).
+
+    Parameters
+    ----------
+    length : float
+        l [m].
+    amplitude : float
+        A [m].
+    frequency : float, optional
+        omega [rad/s].
+    gravity : float
+        g [m/s^2].
+    steps : int
+        Integration steps per period of the Floquet analyses.
+
+    Returns
+    -------
+    dict
+        ``KapitzaResult.as_dict()``.
+
+    Raises
+    ------
+    InputError
+        As :func:`kapitza_analysis`.
+    """
     return kapitza_analysis(length, amplitude, frequency, gravity, steps).as_dict()

@@ -29,33 +29,103 @@ TWO_PI = 2.0 * math.pi
 
 
 def phugoid_period(speed: float, gravity: float = 9.81) -> float | None:
-    """T_p = pi sqrt(2) U0 / g [s] (seed 003 eq. 2); None at hover (U0 = 0: no phugoid)."""
+    """Lanchester's phugoid period T_p = pi sqrt(2) U0 / g (seed 003 eq. 2).
+
+    Parameters
+    ----------
+    speed : float
+        Flight speed U0 [m/s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float or None
+        T_p [s]; None at hover (U0 = 0: no phugoid).
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.1, eq. 2.
+    """
     U = require_number("speed", speed, low=0.0, high=1e4, low_open=False, unit="m/s")
     g = require_number("gravity", gravity, low=0.0, high=100.0, unit="m/s^2")
     return math.pi * math.sqrt(2.0) * U / g if U > 0 else None
 
 
 def phugoid_frequency(speed: float, gravity: float = 9.81) -> float | None:
-    """1 / T_p = g / (pi sqrt(2) U0) [Hz]; None at hover."""
+    """Phugoid frequency 1 / T_p = g / (pi sqrt(2) U0).
+
+    Parameters
+    ----------
+    speed : float
+        Flight speed U0 [m/s].
+    gravity : float
+        g [m/s^2].
+
+    Returns
+    -------
+    float or None
+        [Hz]; None at hover.
+    """
     T = phugoid_period(speed, gravity)
     return 1.0 / T if T else None
 
 
 def short_period(M_alpha: float) -> float | None:
-    """T_sp = 2 pi / sqrt(-M_alpha) [s] (seed 003 eqs 3-4), M_alpha [1/s^2] = (dM/dalpha_b) / I_y;
-    None when M_alpha >= 0 (no restoring pitch stiffness, so no pitch oscillation)."""
+    """Short period T_sp = 2 pi / sqrt(-M_alpha) of a constrained pitch oscillation (seed 003 eqs 3-4).
+
+    Parameters
+    ----------
+    M_alpha : float
+        (dM/dalpha_b) / I_y [1/s^2].
+
+    Returns
+    -------
+    float or None
+        T_sp [s]; None when M_alpha >= 0 (no restoring pitch stiffness, so no pitch oscillation).
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.1, eqs 3-4.
+    """
     M = require_number("M_alpha", M_alpha, unit="1/s^2")
     return TWO_PI / math.sqrt(-M) if M < 0 else None
 
 
 def short_period_frequency(M_alpha: float) -> float | None:
-    """sqrt(-M_alpha) / (2 pi) [Hz]; None when M_alpha >= 0."""
+    """Short-period frequency sqrt(-M_alpha) / (2 pi).
+
+    Parameters
+    ----------
+    M_alpha : float
+        (dM/dalpha_b) / I_y [1/s^2].
+
+    Returns
+    -------
+    float or None
+        [Hz]; None when M_alpha >= 0.
+    """
     T = short_period(M_alpha)
     return 1.0 / T if T else None
 
 
 def eigen_frequencies(eigenvalues) -> list[float]:
-    """Natural frequencies |lambda| / (2 pi) [Hz] of the given eigenvalues [1/s] (zeros dropped)."""
+    """Natural frequencies |lambda| / (2 pi) of eigenvalues (zeros dropped).
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        Eigenvalues [1/s] (complex).
+
+    Returns
+    -------
+    list of float
+        Frequencies [Hz].
+    """
     out = []
     for lam in eigenvalues:
         f = abs(complex(lam)) / TWO_PI
@@ -65,14 +135,47 @@ def eigen_frequencies(eigenvalues) -> list[float]:
 
 
 def validity_ratio(wingbeat_frequency: float, body_frequencies) -> float | None:
-    """f / max(body_frequencies) [1]; None when no body frequency is defined."""
+    """Wingbeat frequency over the fastest body frequency, f / max(body_frequencies).
+
+    Parameters
+    ----------
+    wingbeat_frequency : float
+        f [Hz], > 0.
+    body_frequencies : iterable of float or None
+        Body-mode frequencies [Hz]; None, non-positive and non-finite entries are ignored.
+
+    Returns
+    -------
+    float or None
+        The ratio [-]; None when no body frequency is defined.
+
+    Raises
+    ------
+    InputError
+        If ``wingbeat_frequency`` is not a positive number.
+    """
     f = require_number("wingbeat_frequency", wingbeat_frequency, low=0.0, unit="Hz")
     fs = [x for x in body_frequencies if x is not None and x > 0 and math.isfinite(x)]
     return f / max(fs) if fs else None
 
 
 def validity_warning(ratio: float | None, *, source: str = "") -> str | None:
-    """Plain-words warning when the wingbeat is less than ten times the fastest body mode."""
+    """Plain-words warning when the wingbeat is less than ten times the fastest body mode.
+
+    Averaging over the wingbeat needs at least ten (Bryson 1994, seed 003 Sec. 3.1).
+
+    Parameters
+    ----------
+    ratio : float or None
+        :func:`validity_ratio`.
+    source : str
+        What the ratio was formed from, named in the warning.
+
+    Returns
+    -------
+    str or None
+        The warning; None when the ratio is at least 10 or undefined.
+    """
     if ratio is None or ratio >= VALIDITY_THRESHOLD:
         return None
     where = f" ({source})" if source else ""
@@ -85,9 +188,44 @@ def validity_warning(ratio: float | None, *, source: str = "") -> str | None:
 class ReducedOrderModes:
     """Seed-003 Sec. 3.1 mode estimates and the validity of averaging at one flight condition.
 
-    ratio_reduced_order: f / max(phugoid, short-period frequency); ratio_eigenvalues:
-    f / max |lambda| / 2 pi of the averaged eigenvalues (None when not given); valid: both given
-    ratios >= 10 (None when neither can be formed).
+    ``valid``: both given ratios >= 10 (None when neither can be formed).
+
+    Attributes
+    ----------
+    speed : float
+        Flight speed U0 [m/s].
+    gravity : float
+        g [m/s^2].
+    wingbeat_frequency : float
+        f [Hz].
+    M_alpha : float or None
+        (dM/dalpha_b) / I_y [1/s^2].
+    phugoid_period : float or None
+        T_p [s].
+    phugoid_frequency : float or None
+        [Hz].
+    short_period : float or None
+        T_sp [s].
+    short_period_frequency : float or None
+        [Hz].
+    ratio_reduced_order : float or None
+        f / max(phugoid, short-period (or pitch-divergence) frequency) [-].
+    eigen_frequency_max : float or None
+        Fastest |lambda| / 2 pi of the averaged eigenvalues [Hz] (None when not given).
+    ratio_eigenvalues : float or None
+        f / eigen_frequency_max [-].
+    pitch_divergence_rate : float or None
+        sqrt(M_alpha) [1/s] when M_alpha > 0 (the pitch diverges instead of oscillating).
+    warnings : list of str
+        Validity warnings.
+    notes : list of str
+        Notes in plain words.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.1.
     """
 
     speed: float
@@ -107,6 +245,7 @@ class ReducedOrderModes:
 
     @property
     def valid(self) -> bool | None:
+        """Whether both given validity ratios are >= 10 (None when neither can be formed)."""
         ratios = [r for r in (self.ratio_reduced_order, self.ratio_eigenvalues) if r is not None]
         return None if not ratios else all(r >= VALIDITY_THRESHOLD for r in ratios)
 
@@ -147,8 +286,34 @@ def reduced_order_modes(speed: float, wingbeat_frequency: float, *, gravity: flo
                         M_alpha: float | None = None, eigenvalues=None) -> ReducedOrderModes:
     """Phugoid and short-period estimates and the validity indicators (module docstring).
 
-    speed U0 [m/s]; wingbeat_frequency f [Hz]; M_alpha [1/s^2] (dM/dalpha_b / I_y, e.g.
-    ``StaticStability.M_alpha``), optional; eigenvalues [1/s] of the averaged system, optional.
+    Parameters
+    ----------
+    speed : float
+        Flight speed U0 [m/s].
+    wingbeat_frequency : float
+        f [Hz].
+    gravity : float
+        g [m/s^2].
+    M_alpha : float, optional
+        dM/dalpha_b / I_y [1/s^2] (e.g. ``StaticStability.M_alpha``).
+    eigenvalues : array_like, optional
+        Eigenvalues of the averaged system [1/s].
+
+    Returns
+    -------
+    ReducedOrderModes
+        Mode periods, frequencies and validity ratios.
+
+    Raises
+    ------
+    InputError
+        For a speed outside [0, 1e4] m/s or a wingbeat frequency outside (0, 1e5) Hz.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.1.
     """
     U = require_number("speed", speed, low=0.0, high=1e4, low_open=False, unit="m/s")
     f = require_number("wingbeat_frequency", wingbeat_frequency, low=0.0, high=1e5, unit="Hz")

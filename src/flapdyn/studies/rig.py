@@ -32,8 +32,31 @@ THRUST_FRACTIONS = tuple(np.linspace(0.05, 1.3, 12))  # propeller thrusts / (m +
 
 # ---------------------------------------------------------------- balances
 def balance_equilibrium(geo: RigGeometry, thrust: float) -> tuple[float, float]:
-    """(gamma_e, theta_e) [rad] of the static balances for a mean thrust [N]; InputError when the
-    pitch balance has no solution (e_T F_T > m g e_g)."""
+    """Static equilibrium (gamma_e, theta_e) of the rig for a mean thrust.
+
+    Parameters
+    ----------
+    geo : RigGeometry
+        The rig geometry.
+    thrust : float
+        Mean thrust F_T [N].
+
+    Returns
+    -------
+    tuple of float
+        (gamma_e, theta_e) [rad].
+
+    Raises
+    ------
+    InputError
+        When the pitch balance has no solution (e_T F_T > m g e_g).
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.4.
+    """
     ratio = geo.thrust_offset * thrust / (geo.body_mass * geo.gravity * geo.cg_offset)
     if not 0.0 < ratio <= 1.0:
         limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
@@ -45,15 +68,52 @@ def balance_equilibrium(geo: RigGeometry, thrust: float) -> tuple[float, float]:
 
 
 def implied_offset_ratio(geo: RigGeometry, gamma: float, theta: float) -> dict:
-    """e_T / e_g implied by an observed equilibrium: by the thesis's balances (thrust perpendicular to
-    the rod) and by the model's (thrust along the axis at delta from the body)."""
+    """e_T / e_g implied by an observed equilibrium.
+
+    By the thesis's balances (thrust perpendicular to the rod) and by the model's (thrust along
+    the axis at delta from the body).
+
+    Parameters
+    ----------
+    geo : RigGeometry
+        The rig geometry.
+    gamma : float
+        Observed pendulum angle [rad].
+    theta : float
+        Observed body pitch [rad].
+
+    Returns
+    -------
+    dict
+        ``{"thesis": ratio, "model": ratio}`` [-].
+    """
     thesis = geo.body_mass * math.cos(theta) / ((geo.body_mass + 0.5 * geo.rod_mass) * math.sin(gamma))
     return {"thesis": thesis, "model": thesis * math.cos(gamma - theta - geo.thrust_inclination)}
 
 
 # ---------------------------------------------------------------- systems
 def mechanism_drive(rig: RigFile, frequency: float, flyer=None):
-    """The mechanism's Drive flapping at ``frequency`` [Hz] (its flyer file's load model)."""
+    """The mechanism's :class:`~flapdyn.systems.rig.Drive` flapping at a frequency.
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    frequency : float
+        Flapping frequency [Hz], 1 to 100.
+    flyer : Flyer, optional
+        The mechanism's flyer; default the rig file's (its load model).
+
+    Returns
+    -------
+    Drive
+        Loads about the pin, linearized in the pin velocity.
+
+    Raises
+    ------
+    InputError
+        If the frequency is outside [1, 100] Hz.
+    """
     if isinstance(frequency, bool) or not isinstance(frequency, (int, float)) or not 1.0 <= frequency <= 100.0:
         raise InputError("flapping_frequency", frequency, "allowed [1, 100] Hz")
     flyer = flyer or load_flyer(str(rig.mechanism_flyer))
@@ -61,18 +121,67 @@ def mechanism_drive(rig: RigFile, frequency: float, flyer=None):
 
 
 def flapping_rig(rig: RigFile, frequency: float, flyer=None):
-    """The rig's PeriodicSystem with the mechanism flapping at ``frequency`` [Hz]."""
+    """The rig's PeriodicSystem with the mechanism flapping at a frequency.
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    frequency : float
+        Flapping frequency [Hz], 1 to 100.
+    flyer : Flyer, optional
+        The mechanism's flyer; default the rig file's.
+
+    Returns
+    -------
+    PeriodicSystem
+        State (gamma, theta, gamma', theta') [rad, rad, rad/s, rad/s], period 1/frequency.
+
+    Raises
+    ------
+    InputError
+        If the frequency is outside [1, 100] Hz.
+    """
     return rig_system(rig.geometry, mechanism_drive(rig, frequency, flyer))
 
 
 def propeller_rig(rig: RigFile, thrust: float):
-    """The propeller replica at a constant thrust [N] (time-invariant)."""
+    """The propeller replica of the rig at a constant thrust (time-invariant).
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    thrust : float
+        Thrust T0 [N], with a pitch balance (e_T T0 < m g e_g).
+
+    Returns
+    -------
+    PeriodicSystem
+        State (gamma, theta, gamma', theta') [rad, rad, rad/s, rad/s].
+
+    Raises
+    ------
+    InputError
+        If the thrust is not in (0, m g e_g / e_T).
+    """
     return rig_system(rig.geometry, propeller_drive(thrust, rig.geometry, rig.propeller["disk_radius"],
                                                     rig.propeller["station"]))
 
 
 def mean_thrust(drive) -> float:
-    """Cycle-mean thrust [N] of a drive at rest."""
+    """Cycle-mean thrust of a drive at rest.
+
+    Parameters
+    ----------
+    drive : Drive
+        A rig drive.
+
+    Returns
+    -------
+    float
+        Mean F_T [N].
+    """
     grid = CycleGrid.build(drive.period, drive.breakpoints, 24, 2)
     return float(grid.mean(drive.table(grid.t)[0][:, 0]))
 
@@ -80,7 +189,25 @@ def mean_thrust(drive) -> float:
 # ---------------------------------------------------------------- one point, three methods
 @dataclass(frozen=True)
 class RigPoint:
-    """Verdicts at one operating point: equilibria [rad] and growth rates [1/s] per method."""
+    """Verdicts of the rig at one operating point, per method ("direct", "second_order", "floquet").
+
+    Attributes
+    ----------
+    equilibrium : dict
+        Method -> (gamma, theta) [rad] (for Floquet the orbit's mean).
+    growth_rate : dict
+        Method -> largest real part of the eigenvalues / Floquet exponents [1/s].
+    multipliers : numpy.ndarray
+        Floquet multipliers of the periodic orbit [-].
+    eigenvalues : numpy.ndarray
+        Eigenvalues of the direct-averaged Jacobian [1/s].
+    period : float
+        Period [s].
+    converged : dict
+        Method -> whether its Newton solve converged.
+    orbit_start : numpy.ndarray
+        Periodic-orbit state at t = 0 [rad, rad, rad/s, rad/s].
+    """
 
     equilibrium: dict        # method -> (gamma, theta) [rad]
     growth_rate: dict        # method -> largest real part of eigenvalues / Floquet exponents [1/s]
@@ -96,8 +223,28 @@ class RigPoint:
 
 
 def rig_point(system, start=(1.0, 1.0)) -> RigPoint:
-    """Direct and second-order averaged equilibria with their eigenvalues, and the periodic orbit with
-    its Floquet multipliers (flapdyn.analysis), of a rig system."""
+    """Averaged equilibria and periodic orbit of a rig system, with their stability.
+
+    Direct and second-order averaged equilibria with their eigenvalues, and the periodic orbit with
+    its Floquet multipliers (flapdyn.analysis).
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        A rig system (:func:`flapping_rig`, :func:`propeller_rig`).
+    start : tuple of float
+        Newton start (gamma, theta) [rad].
+
+    Returns
+    -------
+    RigPoint
+        The verdicts.
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+    """
     x0 = np.array([start[0], start[1], 0.0, 0.0])
     e1 = averaged_equilibrium(system, order=1, x0=x0)
     e2 = averaged_equilibrium(system, order=2, x0=e1.x)
@@ -116,8 +263,22 @@ def rig_point(system, start=(1.0, 1.0)) -> RigPoint:
 
 # ---------------------------------------------------------------- threshold and propeller
 def growth_rate(system, method: str, start) -> float:
-    """Largest real part [1/s] of the eigenvalues (direct, second_order) or Floquet exponents
-    (floquet) of a rig system, Newton started at (gamma, theta) = ``start`` [rad]."""
+    """Largest real part of the eigenvalues or Floquet exponents of a rig system.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        A rig system.
+    method : {"direct", "second_order", "floquet"}
+        Direct averaging, second-order averaging, or Floquet about the periodic orbit.
+    start : tuple of float
+        Newton start (gamma, theta) [rad].
+
+    Returns
+    -------
+    float
+        Growth rate [1/s].
+    """
     e1 = averaged_equilibrium(system, order=1, x0=np.r_[start, 0.0, 0.0])
     if method == "direct":
         return float(np.linalg.eigvals(e1.jacobian).real.max())
@@ -140,12 +301,57 @@ def _sign_changes(rate: np.ndarray) -> tuple[int | None, int | None]:
 
 
 def refine_crossing(rig: RigFile, method: str, lo: float, hi: float, start, flyer=None, xtol: float = 1e-3) -> float:
-    """Flapping frequency [Hz] in [lo, hi] where ``method``'s growth rate is zero (brentq)."""
+    """Flapping frequency in [lo, hi] where a method's growth rate is zero (brentq).
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    method : {"direct", "second_order", "floquet"}
+        The method.
+    lo, hi : float
+        Bracket [Hz] with a sign change of the growth rate.
+    start : tuple of float
+        Newton start (gamma, theta) [rad].
+    flyer : Flyer, optional
+        The mechanism's flyer; default the rig file's.
+    xtol : float
+        Tolerance in frequency [Hz].
+
+    Returns
+    -------
+    float
+        The frequency [Hz].
+    """
     return float(brentq(lambda f: growth_rate(flapping_rig(rig, f, flyer), method, start), lo, hi, xtol=xtol))
 
 
 @dataclass(frozen=True)
 class ThresholdStudy:
+    """Every method over the flapping frequencies, and the propeller over its thrusts.
+
+    Attributes
+    ----------
+    frequencies : numpy.ndarray
+        Flapping frequencies [Hz].
+    points : tuple of RigPoint
+        One per frequency.
+    thrust : numpy.ndarray
+        Mean thrust per frequency [N].
+    propeller_thrust : numpy.ndarray
+        Propeller thrusts studied [N].
+    propeller_points : tuple of RigPoint
+        One per propeller thrust.
+    bands : dict
+        Method -> (stability threshold, upper edge of the stable band) [Hz], refined by brentq;
+        None where absent.
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.4 (flapping vs propeller, frequency threshold).
+    """
     frequencies: np.ndarray     # [Hz]
     points: tuple               # RigPoint per frequency
     thrust: np.ndarray          # mean thrust per frequency [N]
@@ -190,8 +396,36 @@ def _observation_dict(geo: RigGeometry, obs) -> dict:
 
 
 def threshold_study(rig: RigFile, frequencies=FREQUENCIES, thrust_fractions=THRUST_FRACTIONS) -> ThresholdStudy:
-    """Every method over the flapping frequencies [Hz] (sign changes refined by brentq), and the
-    propeller over thrusts given as fractions of (m + m_rod/2) g (those with a pitch balance)."""
+    """Stability of the rig by every method over flapping frequencies, and of the propeller replica.
+
+    Sign changes of each method's growth rate are refined by brentq; the propeller is studied at
+    thrusts given as fractions of (m + m_rod/2) g (those with a pitch balance).
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    frequencies : sequence of float
+        At least 2 increasing flapping frequencies [Hz]; default 8 to 22 Hz.
+    thrust_fractions : sequence of float
+        Propeller thrusts as fractions of (m + m_rod/2) g [-]; default 0.05 to 1.3.
+
+    Returns
+    -------
+    ThresholdStudy
+        Points, thrusts and the refined bands.
+
+    Raises
+    ------
+    InputError
+        If fewer than 2 increasing frequencies are given, or a frequency is outside [1, 100] Hz.
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.4.
+    """
     freqs = np.asarray(frequencies, dtype=float)
     if freqs.ndim != 1 or len(freqs) < 2 or np.any(np.diff(freqs) <= 0):
         raise InputError("frequencies", list(freqs), "need >= 2 increasing flapping frequencies [Hz]")
@@ -224,9 +458,38 @@ def _chain(systems):
 def simulate_disturbance(rig: RigFile, *, frequency: float | None = None, thrust: float | None = None,
                          dtheta_deg: float = 0.0, dgamma_deg: float = 0.0, seconds: float = 10.0,
                          steps_per_period: int = 48):
-    """Response to a disturbance (dgamma, dtheta) [deg] added at t = 0 to the periodic orbit (flapping
-    at ``frequency`` [Hz]) or the equilibrium (propeller at ``thrust`` [N]), as a CF-1.10 xarray
-    Dataset: gamma_deg, theta_deg over time [s]."""
+    """Response of the rig to a disturbance, as a CF-1.10 xarray Dataset.
+
+    The disturbance (dgamma, dtheta) is added at t = 0 to the periodic orbit (flapping at
+    ``frequency``) or the equilibrium (propeller at ``thrust``).
+
+    Parameters
+    ----------
+    rig : RigFile
+        The rig.
+    frequency : float, optional
+        Flapping frequency [Hz]; give exactly one of ``frequency`` and ``thrust``.
+    thrust : float, optional
+        Propeller thrust [N].
+    dtheta_deg : float
+        Pitch disturbance [deg].
+    dgamma_deg : float
+        Pendulum-angle disturbance [deg].
+    seconds : float
+        Duration [s], in (0, 600].
+    steps_per_period : int
+        Integration steps per period.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``gamma_deg`` and ``theta_deg`` [deg] over ``time`` [s].
+
+    Raises
+    ------
+    InputError
+        If not exactly one of frequency and thrust is given, or a value is out of range.
+    """
     import xarray as xr
 
     from flapdyn.analysis.simulation import simulate

@@ -84,7 +84,24 @@ STATE_DISPLAY = {"u": ("m/s", 1.0), "w": ("m/s", 1.0), "q": ("deg/s", 180.0 / ma
 
 
 def disturbance(u0: float = 0.0, w0: float = 0.0, q0_deg: float = 0.0, theta0_deg: float = 0.0) -> np.ndarray:
-    """[u, w, q, theta] in SI from (m/s, m/s, deg/s, deg)."""
+    """A disturbance state [u, w, q, theta] in SI from (m/s, m/s, deg/s, deg).
+
+    Parameters
+    ----------
+    u0 : float
+        Forward velocity disturbance [m/s].
+    w0 : float
+        Downward velocity disturbance [m/s].
+    q0_deg : float
+        Pitch-rate disturbance [deg/s].
+    theta0_deg : float
+        Pitch-angle disturbance [deg].
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (4,): (u0, w0, q0, theta0) [m/s, m/s, rad/s, rad].
+    """
     return np.array([u0, w0, math.radians(q0_deg), math.radians(theta0_deg)])
 
 
@@ -92,16 +109,74 @@ def simulate_flyer(model, disturbances, *, cycles: int = 20, about: str = "orbit
                    steps_per_period: int = SIM_STEPS_PER_PERIOD, aero: str = "linearized", method: str = "rk4",
                    theta_limit_deg: float = THETA_LIMIT_DEG, averaged: bool = True, progress: bool = False,
                    trim=None):
-    """Simulate the disturbance(s) [u, w, q, theta] (SI; shape (4,) or (B, 4)) of a (trimmed)
-    flyer for ``cycles`` wingbeats with a load model (or the flyer's own model); returns an xarray
-    Dataset (see the module docstring), each run classified (``status``, ``reason``,
-    ``growth_rate``).
+    """Simulate disturbance responses of a trimmed hovering flyer in the nonlinear time-periodic system.
 
-    progress: show a tqdm bar on stderr, but only when stderr is a terminal and the work is
-    expected to last longer than ``PROGRESS_MIN_SECONDS`` (the cost per run and RK4 step is
-    measured on the first wingbeat and multiplied by runs x cycles x steps; the averaged systems
-    are estimated from their first run). trim: the ``TrimResult`` that made the flyer, recorded
-    in the attributes (method, solved values); without it the attributes say it was not given."""
+    Each disturbance is added at t = 0 to the periodic orbit's state (``about="orbit"``) or to the
+    hover point (``about="hover"``, as seed 001); the averaged systems Lambda_1 and
+    Lambda_1 + Lambda_2 are integrated from the same initial state. Each run is classified
+    (``status``, ``reason``, ``growth_rate``; :func:`classify_runs`).
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        A load model of the trimmed flyer, or a flyer (its file's model); level hover with a
+        horizontal stroke plane only.
+    disturbances : array_like
+        Disturbance(s) [u, w, q, theta] [m/s, m/s, rad/s, rad], shape (4,) or (B, 4)
+        (:func:`disturbance` converts from degrees).
+    cycles : int
+        Wingbeats to simulate, 1 to 100000.
+    about : {"orbit", "hover"}
+        What the disturbance is added to; without a periodic orbit, "orbit" falls back to "hover"
+        (the ``note`` attribute says so).
+    steps_per_period : int
+        Fixed steps (RK4) or output samples (adaptive) per wingbeat; even, 20 to 3200.
+    aero : {"linearized", "full"}
+        The loads: linearized about the trim state (g0(t) + G(t) x, seed 001 eq. 8) or the model's
+        loads at the actual state (systems.hover).
+    method : {"rk4", "adaptive"}
+        Integrator: batched fixed-step RK4, or an adaptive step per run.
+    theta_limit_deg : float
+        A run stops when |theta| passes this [deg]; > 0 and above every |theta0|.
+    averaged : bool
+        Also integrate the averaged systems.
+    progress : bool
+        Show a tqdm bar on stderr, only when stderr is a terminal and the work is expected to last
+        longer than ``PROGRESS_MIN_SECONDS``.
+    trim : TrimResult, optional
+        The trim that made the flyer, recorded in the attributes (method, solved values).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims run, time, state: the body states [m/s, m/s, rad/s, rad], loads [N, N, N m],
+        derivatives, averaged responses and the classification (module docstring for the full
+        layout); CF-1.10, saves to NetCDF.
+
+    Raises
+    ------
+    InputError
+        For forward flight or an inclined body or stroke plane, or an option out of its range
+        (about, method, steps_per_period, cycles, non-finite disturbances, theta_limit_deg, a
+        theta0 beyond the limit, more than ``MAX_SAMPLES`` samples in all).
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Fig. 2B.
+    .. [2] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Figs 10-16.
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> trimmed = flapdyn.trim(flapdyn.load_flyer("hawkmoth"))
+    >>> ds = flapdyn.simulate_flyer(trimmed.model, flapdyn.disturbance(theta0_deg=1.0),
+    ...                             cycles=10)                       # doctest: +SKIP
+    >>> ds["status"].values                                           # doctest: +SKIP
+    """
     import xarray as xr
 
     model = as_load_model(model)
@@ -404,7 +479,20 @@ def _dataset(xr, model, traj: Trajectories, d, x0, ref, about: str, aero: str, t
 
 
 def cycle_means(ds):
-    """Per-wingbeat means of every (run, time) variable, trapezoid rule over each cycle; dims (run, cycle)."""
+    """Per-wingbeat means of every (run, time) variable of a simulation.
+
+    Trapezoid rule over each cycle.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`simulate_flyer` Dataset.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims (run, cycle), each variable in its own units, with ``cycle_mid_time`` [s].
+    """
     import xarray as xr
 
     t = ds["time"].values
@@ -432,11 +520,27 @@ def _stroboscopic_index(ds) -> np.ndarray:
 
 
 def stroboscopic_deviation(ds):
-    """(t_k (n+1,) [s], deviation (runs, n+1) [1], reference (4,) SI, measured from the orbit?):
-    the distance |(x(kT) - x*(0)) / s| of each run's state at the start of each wingbeat from the
-    periodic orbit's state at t = 0, scaled by s = (U_ref, U_ref, U_ref / c, 1 rad) (U_ref the
-    mean wing speed at r2, c the mean chord); from the hover point when no orbit was found
-    (then the last item is False). NaN after a run stopped."""
+    """Scaled distance of each run's state at the start of each wingbeat from the periodic orbit.
+
+    The deviation is |(x(kT) - x*(0)) / s| with s = (U_ref, U_ref, U_ref / c, 1 rad) (U_ref the mean
+    wing speed at r2, c the mean chord); measured from the hover point when no orbit was found.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`simulate_flyer` Dataset.
+
+    Returns
+    -------
+    t_k : numpy.ndarray
+        Stroboscopic times kT, shape (n+1,) [s].
+    deviation : numpy.ndarray
+        Shape (runs, n+1) [-]; NaN after a run stopped.
+    reference : numpy.ndarray
+        The state it is measured from, shape (4,) [m/s, m/s, rad/s, rad].
+    from_orbit : bool
+        False when measured from the hover point.
+    """
     idx = _stroboscopic_index(ds)
     x = np.stack([ds[s].values[:, idx] for s in STATE_NAMES], axis=-1)
     orbit = ds["orbit_state"].values if "orbit_state" in ds else np.full(4, np.nan)
@@ -449,17 +553,49 @@ def stroboscopic_deviation(ds):
 
 @dataclass(frozen=True)
 class RunStatus:
-    """How one run went (see the module docstring for the rules). status: one of STATUSES;
-    reason: why, in plain words; basis: what decided it ("limit", "floquet", "fit", "trend",
-    "none"). growth_rate [1/s] (NaN: none fitted) with growth_rate_note (over which samples, or
-    why there is none; growth_rate_brief says it in a few words, for figures) and fit_samples
-    (first k, last k) of the samples x(kT) fitted; doubling_time [s] ln 2 / growth_rate for a
-    positive rate, halving_time [s] for a negative one (else NaN).
-    deviation_start, deviation_peak, deviation_end [1]: the stroboscopic deviation at t = 0 (the
-    first nonzero one for an undisturbed run), its largest value (at peak_time [s]) and its last
-    finite value (at end_time [s]); first_doubling_time [s]: when it first reached twice its start
-    (NaN: never). floquet_exponent [1/s]: the largest real part of the orbit's Floquet exponents
-    (NaN: not known), floquet_imag [1/s] its imaginary part."""
+    """How one simulated run went (module docstring for the rules).
+
+    Attributes
+    ----------
+    status : str
+        One of ``STATUSES``: "bounded", "diverging", "diverged", "undetermined".
+    reason : str
+        Why, in plain words.
+    basis : str
+        What decided it: "limit", "floquet", "fit", "trend" or "none".
+    growth_rate : float
+        Fitted growth rate of the stroboscopic deviation [1/s] (NaN: none fitted).
+    growth_rate_note : str
+        Over which samples it was fitted, or why there is none.
+    growth_rate_brief : str
+        The note in a few words, for figures.
+    fit_samples : tuple of int or None
+        (first k, last k) of the samples x(kT) fitted.
+    doubling_time : float
+        ln 2 / growth_rate for a positive rate [s] (else NaN).
+    halving_time : float
+        ln 2 / |growth_rate| for a negative rate [s] (else NaN).
+    deviation_start : float
+        Stroboscopic deviation at t = 0 (the first nonzero one for an undisturbed run) [-].
+    deviation_peak : float
+        Its largest value [-].
+    peak_time : float
+        When it peaked [s].
+    deviation_end : float
+        Its last finite value [-].
+    end_time : float
+        When that was [s].
+    first_doubling_time : float
+        When it first reached twice its start [s] (NaN: never).
+    floquet_exponent : float
+        Largest real part of the orbit's Floquet exponents [1/s] (NaN: not known).
+    floquet_imag : float
+        Its imaginary part [1/s].
+    stopped : bool
+        Whether the run stopped (limit passed or non-finite state).
+    stop_time : float
+        When it stopped, or the end time [s].
+    """
 
     status: str
     reason: str
@@ -483,6 +619,7 @@ class RunStatus:
 
     @property
     def code(self) -> int:
+        """Index of ``status`` in ``STATUSES`` (0-3)."""
         return STATUSES.index(self.status)
 
     def rate_text(self) -> str:
@@ -537,6 +674,7 @@ class RunStatus:
         return f"{name}: the run is too short to tell" if self.status == "undetermined" else name
 
     def as_dict(self) -> dict:
+        """The fields as a dict, with ``headline``, for JSON."""
         out = asdict(self)
         out["fit_samples"] = None if self.fit_samples is None else list(self.fit_samples)
         out["headline"] = self.headline()
@@ -544,10 +682,32 @@ class RunStatus:
 
 
 def classify_runs(ds, *, skip_cycles: int | None = None, linear_range: float = LINEAR_RANGE) -> list[RunStatus]:
-    """The RunStatus of every run of a simulate_flyer Dataset (or one read back from NetCDF),
-    from its stroboscopic deviation, the growth rate fitted over the linear range (after
-    ``skip_cycles`` wingbeats, default the first third of the run), the limit and, where the
-    Dataset has them, the orbit's Floquet exponents (module docstring)."""
+    """Classify every run of a simulation (module docstring for the rules).
+
+    From the stroboscopic deviation, the growth rate fitted over the linear range, the limit and,
+    where the Dataset has them, the orbit's Floquet exponents.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`simulate_flyer` Dataset (or one read back from NetCDF).
+    skip_cycles : int, optional
+        Wingbeats skipped before the growth-rate fit, 0 to the number of cycles; default the first
+        third of the run.
+    linear_range : float
+        Scaled stroboscopic deviation [-] up to which the linearization about the orbit holds
+        (default ``LINEAR_RANGE`` = 0.2).
+
+    Returns
+    -------
+    list of RunStatus
+        One per run.
+
+    Raises
+    ------
+    InputError
+        If ``linear_range`` is not a positive number or ``skip_cycles`` is out of range.
+    """
     if not (isinstance(linear_range, (int, float)) and 0 < linear_range < math.inf):
         raise InputError("linear_range", linear_range, "allowed: a positive number")
     n = int(ds.attrs["cycles"])
@@ -711,9 +871,29 @@ def _exponent_text(lam: float, im: float) -> str:
 
 
 def growth_rate(ds, skip_cycles: int | None = None, linear_range: float = LINEAR_RANGE) -> np.ndarray:
-    """Fitted growth rate [1/s] of each run's stroboscopic deviation from the periodic orbit
-    (module docstring; ``classify_runs`` gives the note that says over which samples, or why
-    not): NaN where none could be fitted."""
+    """Fitted growth rate of each run's stroboscopic deviation from the periodic orbit.
+
+    :func:`classify_runs` gives the note that says over which samples, or why not.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`simulate_flyer` Dataset.
+    skip_cycles : int, optional
+        Wingbeats skipped before the fit; default the first third of the run.
+    linear_range : float
+        Scaled deviation [-] up to which the fit uses the samples.
+
+    Returns
+    -------
+    numpy.ndarray
+        Growth rate per run [1/s]; NaN where none could be fitted.
+
+    Raises
+    ------
+    InputError
+        As :func:`classify_runs`.
+    """
     return np.array([r.growth_rate for r in classify_runs(ds, skip_cycles=skip_cycles, linear_range=linear_range)])
 
 
@@ -743,9 +923,22 @@ def _add_status(ds) -> None:
 
 
 def averaged_tracking(ds) -> dict:
-    """How far each averaged system's response is from the full one at the stroboscopic times kT
-    (the averaged state approximates x(kT), not the cycle mean): the largest difference in theta
-    [deg] and in q [deg/s] over the run, per run; None where the averaged responses were skipped."""
+    """How far each averaged system's response is from the full one at the stroboscopic times kT.
+
+    The averaged state approximates x(kT), not the cycle mean.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A :func:`simulate_flyer` Dataset.
+
+    Returns
+    -------
+    dict
+        ``averaged_lambda1`` and ``averaged_lambda2`` -> ``{"max_theta_difference_deg": [...],
+        "max_q_difference_deg_s": [...]}`` per run [deg, deg/s], or None where the averaged
+        responses were skipped.
+    """
     T, n = ds.attrs["period_s"], ds.attrs["cycles"]
     t = ds["time"].values
     idx = [int(np.argmin(np.abs(t - k * T))) for k in range(n + 1)]

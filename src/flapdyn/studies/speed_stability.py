@@ -33,6 +33,23 @@ METHODS = ("cubic", "pchip")
 
 @dataclass(frozen=True)
 class SpeedEquilibrium:
+    """One equilibrium speed on a power curve and its static speed stability.
+
+    Attributes
+    ----------
+    speed : float
+        Equilibrium speed U [m/s].
+    slope : float
+        dP/dU there [W s/m].
+    stability : str
+        "stable" (dP/dU > 0), "unstable" (dP/dU < 0) or "neutral" (flat).
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.2.
+    """
     speed: float          # [m/s]
     slope: float          # dP/dU [W s/m]
     stability: str        # 'stable', 'unstable' or 'neutral'
@@ -43,8 +60,37 @@ class SpeedEquilibrium:
 
 @dataclass
 class SpeedStability:
-    """Equilibrium speeds at ``available_power`` (ascending), the minimum-power and maximum-range
-    speeds, and the band of powers with two equilibria (minimum power up to the lower end value)."""
+    """Equilibrium speeds at an available power, and the curve's minimum-power and maximum-range speeds.
+
+    Attributes
+    ----------
+    available_power : float
+        P_a [W].
+    equilibria : list of SpeedEquilibrium
+        Speeds where P(U) = P_a, ascending.
+    minimum_power_speed : float or None
+        Speed of minimum power (dP/dU = 0) [m/s].
+    minimum_power : float or None
+        The minimum power [W].
+    maximum_range_speed : float or None
+        Speed of minimum P/U (U dP/dU = P) [m/s].
+    maximum_range_power : float or None
+        Power there [W].
+    two_equilibria_band : tuple of float or None
+        Powers with two equilibria: from the minimum power up to the lower end value [W].
+    speed_range : tuple of float
+        Smallest and largest given speed [m/s].
+    method : str
+        Interpolant: "cubic" or "pchip".
+    notes : list of str
+        Caveats in plain words.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.2, Fig. 4.
+    """
 
     available_power: float
     equilibria: list[SpeedEquilibrium]
@@ -74,7 +120,28 @@ class SpeedStability:
 
 
 def power_interpolant(speeds, power, *, method: str = "cubic"):
-    """The interpolant P(U) of the given curve (a SciPy PPoly), after checking the arrays."""
+    """The interpolant P(U) of a power curve, after checking the arrays.
+
+    Parameters
+    ----------
+    speeds : array_like
+        1-D speeds [m/s], >= 0, distinct (any order); at least 4.
+    power : array_like
+        1-D power required [W], same length.
+    method : {"cubic", "pchip"}
+        ``scipy.interpolate.CubicSpline`` or the shape-preserving ``PchipInterpolator``.
+
+    Returns
+    -------
+    scipy.interpolate.PPoly
+        P(U) [W].
+
+    Raises
+    ------
+    InputError
+        For arrays of different shapes, fewer than 4 points, non-finite values, negative or repeated
+        speeds, or an unknown method.
+    """
     from scipy.interpolate import CubicSpline, PchipInterpolator
 
     U = np.asarray(speeds, dtype=float)
@@ -106,8 +173,35 @@ def speed_stability(speeds, power, available_power: float, *, method: str = "cub
                     flat_tolerance: float = 1e-3) -> SpeedStability:
     """Equilibrium speeds and their static speed stability on a power curve (module docstring).
 
-    speeds [m/s] and power required [W]: 1-D arrays (any order); available_power [W]: the power
-    level the flyer holds.
+    Parameters
+    ----------
+    speeds : array_like
+        1-D speeds [m/s] (any order).
+    power : array_like
+        1-D power required [W].
+    available_power : float
+        The power level the flyer holds [W].
+    method : {"cubic", "pchip"}
+        Interpolant of the curve.
+    flat_tolerance : float
+        |dP/dU| below this times the mean power over the speed range, divided by that range, counts
+        as neutral [-].
+
+    Returns
+    -------
+    SpeedStability
+        Equilibria, minimum-power and maximum-range speeds.
+
+    Raises
+    ------
+    InputError
+        As :func:`power_interpolant`, or for an ``available_power`` that is not a finite number.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 3.2, Fig. 4.
     """
     from scipy.optimize import brentq
 

@@ -138,43 +138,225 @@ DIRECT_STEP = 1e-6          # [rad] central-difference step of direct_pitch_deri
 
 
 def relative_speed(v, u, phi):
-    """Eq. 8: speed of the relative flow V [m/s] from the flapping speed v = r R Omega [m/s], the
-    chordwise oncoming flow u [m/s] and their included angle phi [rad]."""
+    """Speed of the relative flow at a blade element (seed 003 eq. 8).
+
+    V = sqrt(v^2 + u^2 - 2 v u cos phi). Arrays broadcast.
+
+    Parameters
+    ----------
+    v : array_like
+        Flapping speed v = r R Omega [m/s].
+    u : array_like
+        Chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle between the oncoming flow and the flapping velocity [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        V [m/s].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     return np.sqrt(np.maximum(v * v + u * u - 2.0 * v * u * np.cos(phi), 0.0))
 
 
 def dynamic_pressure_derivative(rho, v, u, phi, dphi_dalpha=1.0):
-    """Eq. 10: dQ/dalpha_b = p rho v u sin(phi) [Pa/rad] (p = dphi/dalpha_b, +1 in the paper)."""
+    """dQ/dalpha_b = p rho v u sin(phi) (seed 003 eq. 10).
+
+    Parameters
+    ----------
+    rho : float
+        Air density [kg/m^3].
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+    dphi_dalpha : float or array_like
+        p = dphi/dalpha_b (+-1; +1 in the paper).
+
+    Returns
+    -------
+    numpy.ndarray
+        dQ/dalpha_b [Pa/rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     return dphi_dalpha * rho * v * u * np.sin(phi)
 
 
 def zeta_angle(v, u, phi):
-    """Eq. 13: angle zeta [rad] between the relative flow and the stroke plane,
-    atan2(u sin phi, v - u cos phi) (the paper's arctan, on the right branch)."""
+    """Angle zeta between the relative flow and the stroke plane (seed 003 eq. 13).
+
+    zeta = atan2(u sin phi, v - u cos phi): the paper's arctan, on the right branch.
+
+    Parameters
+    ----------
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        zeta [rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     return np.arctan2(u * np.sin(phi), v - u * np.cos(phi))
 
 
 def zeta_derivative(v, u, phi):
-    """Eq. 15: dzeta/dphi = (v u cos phi - u^2) / V^2 [1] (zero where V = 0)."""
+    """dzeta/dphi = (v u cos phi - u^2) / V^2 (seed 003 eq. 15; zero where V = 0).
+
+    Parameters
+    ----------
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        dzeta/dphi [-].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     V2 = v * v + u * u - 2.0 * v * u * np.cos(phi)
     num = v * u * np.cos(phi) - u * u
     return np.divide(num, V2, out=np.zeros(np.broadcast(num, V2).shape), where=V2 > 0)
 
 
 def element_force(rho, v, u, phi, a, alpha_w, c, dr):
-    """Eq. 7: F = Q a alpha_w c dr [N], Q = rho V^2 / 2."""
+    """Element force F = Q a alpha_w c dr with Q = rho V^2 / 2 (seed 003 eq. 7).
+
+    Parameters
+    ----------
+    rho : float
+        Air density [kg/m^3].
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+    a : float
+        Lift slope [1/rad].
+    alpha_w : array_like
+        Angle of attack [rad].
+    c : array_like
+        Chord [m].
+    dr : array_like
+        Element width [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        F [N].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     return 0.5 * rho * relative_speed(v, u, phi) ** 2 * a * alpha_w * c * dr
 
 
 def element_force_derivative(rho, v, u, phi, a, alpha_w, c, dr, *, lift_side=1.0, dphi_dalpha=1.0):
-    """Eq. 16: dF/dalpha_b = (rho/2) a c dr [e (u^2 - v u cos phi) + 2 p alpha_w v u sin phi] [N/rad];
-    with e = p = 1 this is (rho/2) u^2 a c dr [(r_hat/J)(2 alpha_w sin phi - cos phi) + 1]."""
+    """dF/dalpha_b of an element (seed 003 eq. 16).
+
+    dF/dalpha_b = (rho/2) a c dr [e (u^2 - v u cos phi) + 2 p alpha_w v u sin phi]; with e = p = 1
+    this is (rho/2) u^2 a c dr [(r_hat/J)(2 alpha_w sin phi - cos phi) + 1].
+
+    Parameters
+    ----------
+    rho : float
+        Air density [kg/m^3].
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+    a : float
+        Lift slope [1/rad].
+    alpha_w : array_like
+        Angle of attack [rad].
+    c : array_like
+        Chord [m].
+    dr : array_like
+        Element width [m].
+    lift_side : float or array_like
+        e (+-1; +1 in the paper).
+    dphi_dalpha : float or array_like
+        p (+-1; +1 in the paper).
+
+    Returns
+    -------
+    numpy.ndarray
+        dF/dalpha_b [N/rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     return 0.5 * rho * a * c * dr * (lift_side * (u * u - v * u * np.cos(phi))
                                      + 2.0 * dphi_dalpha * alpha_w * v * u * np.sin(phi))
 
 
 def element_moment(rho, v, u, phi, a, alpha_w, c, dr, gamma, x_w, z_w, *, sigma=0.0, cm_ac=0.0, lift_side=1.0):
-    """Eq. 5: M_w = cos(sigma) [F (x_w cos gamma + z_w sin gamma) + M_ac] [N m], M_ac = e Q C_Mac c^2 dr."""
+    """Element pitching moment M_w = cos(sigma) [F (x_w cos gamma + z_w sin gamma) + M_ac] (seed 003 eq. 5).
+
+    M_ac = e Q C_Mac c^2 dr.
+
+    Parameters
+    ----------
+    rho : float
+        Air density [kg/m^3].
+    v, u : array_like
+        Flapping speed and chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+    a : float
+        Lift slope [1/rad].
+    alpha_w : array_like
+        Angle of attack [rad].
+    c : array_like
+        Chord [m].
+    dr : array_like
+        Element width [m].
+    gamma : array_like
+        Forward inclination of F from the body's up axis [rad].
+    x_w, z_w : array_like
+        Aerodynamic centre from the CG, body axes (x forward, z down) [m].
+    sigma : float or array_like
+        Sweep angle [rad].
+    cm_ac : float
+        Section moment coefficient C_Mac [-].
+    lift_side : float or array_like
+        e (+-1).
+
+    Returns
+    -------
+    numpy.ndarray
+        M_w [N m].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     V2 = relative_speed(v, u, phi) ** 2
     F = 0.5 * rho * V2 * a * alpha_w * c * dr
     M_ac = lift_side * 0.5 * rho * V2 * cm_ac * c * c * dr
@@ -183,12 +365,50 @@ def element_moment(rho, v, u, phi, a, alpha_w, c, dr, gamma, x_w, z_w, *, sigma=
 
 def pitch_moment_derivative(rho, v, u, phi, a, alpha_w, c, dr, gamma, x_w, z_w, *, sigma=0.0, cm_ac=0.0,
                             lift_side=1.0, dphi_dalpha=1.0):
-    """Eqs 20-23: the element's dM_w/dalpha_b [N m/rad] (module docstring), finite at u = 0.
+    """The element's dM_w/dalpha_b (seed 003 eqs 20-23; module docstring), finite at u = 0.
 
-    rho [kg/m^3]; v = r R Omega flapping speed [m/s]; u chordwise oncoming flow [m/s]; phi
-    included angle [rad]; a lift slope [1/rad]; alpha_w [rad]; c chord [m]; dr element width [m];
-    gamma force inclination [rad]; x_w, z_w aerodynamic centre from the CG [m]; sigma sweep [rad];
-    cm_ac C_Mac [1]; lift_side e and dphi_dalpha p (+-1; the paper: +1). All broadcast.
+    All arguments broadcast.
+
+    Parameters
+    ----------
+    rho : float
+        Air density [kg/m^3].
+    v : array_like
+        Flapping speed v = r R Omega [m/s].
+    u : array_like
+        Chordwise oncoming flow [m/s].
+    phi : array_like
+        Included angle [rad].
+    a : float
+        Lift slope [1/rad].
+    alpha_w : array_like
+        Angle of attack [rad].
+    c : array_like
+        Chord [m].
+    dr : array_like
+        Element width [m].
+    gamma : array_like
+        Force inclination [rad].
+    x_w, z_w : array_like
+        Aerodynamic centre from the CG [m].
+    sigma : float or array_like
+        Sweep [rad].
+    cm_ac : float
+        C_Mac [-].
+    lift_side : float or array_like
+        e (+-1; the paper: +1).
+    dphi_dalpha : float or array_like
+        p (+-1; the paper: +1).
+
+    Returns
+    -------
+    numpy.ndarray
+        dM_w/dalpha_b [N m/rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
     """
     cg, sg = np.cos(gamma), np.sin(gamma)
     arm_force = x_w * cg + z_w * sg            # moment arm of F
@@ -202,8 +422,43 @@ def pitch_moment_derivative(rho, v, u, phi, a, alpha_w, c, dr, gamma, x_w, z_w, 
 
 def pitch_moment_coefficient_derivative(r_hat, J, phi, a, alpha_w, c, gamma, x_w, z_w, *, sigma=0.0, cm_ac=0.0,
                                         lift_side=1.0, dphi_dalpha=1.0):
-    """Eq. 24: dC_Mw/dalpha_b = dM_w/dalpha_b / ((rho/2) u^2 c^2 dr) [1/rad], from r_hat = r/R, the
-    advance ratio J = u / (R Omega) (inf: gliding) and the element's angles and arms [rad, m]."""
+    """dC_Mw/dalpha_b = dM_w/dalpha_b / ((rho/2) u^2 c^2 dr) (seed 003 eq. 24).
+
+    Parameters
+    ----------
+    r_hat : array_like
+        r / R [-].
+    J : array_like
+        Advance ratio u / (R Omega) [-] (inf: gliding).
+    phi : array_like
+        Included angle [rad].
+    a : float
+        Lift slope [1/rad].
+    alpha_w : array_like
+        Angle of attack [rad].
+    c : array_like
+        Chord [m].
+    gamma : array_like
+        Force inclination [rad].
+    x_w, z_w : array_like
+        Aerodynamic centre from the CG [m].
+    sigma : float or array_like
+        Sweep [rad].
+    cm_ac : float
+        C_Mac [-].
+    lift_side, dphi_dalpha : float or array_like
+        e and p (+-1).
+
+    Returns
+    -------
+    numpy.ndarray
+        dC_Mw/dalpha_b [1/rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+    """
     J = np.asarray(J, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         k = np.where(np.isinf(J), 0.0, np.asarray(r_hat, dtype=float) / J)
@@ -221,8 +476,55 @@ def pitch_moment_coefficient_derivative(r_hat, J, phi, a, alpha_w, c, gamma, x_w
 
 @dataclass(frozen=True)
 class ElementArrays:
-    """The seed-003 variables of every element of one wing, shape (nt, nr) (time, span) unless
-    noted; SI units, angles in radians (module docstring)."""
+    """The seed-003 variables of every element of one wing (module docstring).
+
+    Arrays are (nt, nr) (time, span) unless noted; SI units, angles in radians.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        (nt,) times [s].
+    time_weights : numpy.ndarray
+        (nt,) cycle-mean weights (sum 1) [-].
+    r : numpy.ndarray
+        (nr,) radius [m].
+    R : float
+        Wing length [m].
+    c : numpy.ndarray
+        (nr,) chord [m].
+    dr : numpy.ndarray
+        (nr,) span quadrature weights [m].
+    rho : float
+        Air density [kg/m^3].
+    lift_slope : float
+        a [1/rad].
+    v : numpy.ndarray
+        Flapping speed r |phi_s'| [m/s].
+    u : numpy.ndarray
+        Chordwise oncoming flow [m/s].
+    phi : numpy.ndarray
+        Included angle [rad].
+    alpha_w : numpy.ndarray
+        Angle of attack [rad].
+    gamma : numpy.ndarray
+        Force inclination from the body's up axis [rad].
+    sigma : numpy.ndarray
+        Sweep [rad].
+    x_w, z_w : numpy.ndarray
+        Aerodynamic centre from the CG, body axes [m].
+    lift_side : numpy.ndarray
+        e (+-1).
+    dphi_dalpha : numpy.ndarray
+        p (+-1).
+    downstroke : numpy.ndarray
+        (nt,) True where phi_s' > 0.
+    cm_ac : float
+        C_Mac [-].
+    omega : numpy.ndarray
+        (nt,) |phi_s'| [rad/s].
+    speed : float
+        Flight speed U [m/s].
+    """
 
     t: np.ndarray              # (nt,) times [s]
     time_weights: np.ndarray   # (nt,) cycle-mean weights (sum 1)
@@ -337,13 +639,44 @@ def _flight_of(flyer, flight):
 def element_arrays(flyer, flight: FlightCondition | None = None, *, nodes_per_segment: int = 24,
                    span_nodes: int = SPAN_NODES, cm_ac: float = 0.0, lift_slope: float | None = None,
                    signs: str = "geometry") -> ElementArrays:
-    """The seed-003 element variables of ``flyer`` (a flapdyn Flyer) over one wingbeat at the flight
-    condition ``flight`` (default: ``flyer.flight``), on the cycle's Gauss nodes (split at the
-    stroke reversals and rotation edges) and the wing's span nodes.
+    """The seed-003 element variables of a flyer over one wingbeat at a flight condition.
 
-    cm_ac: section C_Mac (0 for flapdyn's flat plates; cambered sections: negative).
-    lift_slope: a [1/rad] (default ``flyer.wing.lift_slope``, the 3-D corrected slope).
-    signs: 'geometry' (p and e from the geometry) or 'paper' (p = e = 1, eq. 23 as printed).
+    On the cycle's Gauss nodes (split at the stroke reversals and rotation edges) and the wing's
+    span nodes.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (no elevation).
+    flight : FlightCondition, optional
+        Default ``flyer.flight``.
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+    span_nodes : int
+        Nodes along the span.
+    cm_ac : float
+        Section C_Mac [-] in [-2, 2] (0 for flapdyn's flat plates; cambered sections: negative).
+    lift_slope : float, optional
+        a [1/rad] in (0, 20); default ``flyer.wing.lift_slope`` (the 3-D corrected slope).
+    signs : {"geometry", "paper"}
+        p and e from the geometry, or p = e = 1 (eq. 23 as printed).
+
+    Returns
+    -------
+    ElementArrays
+        The element variables.
+
+    Raises
+    ------
+    InputError
+        For a ``flight`` that is not a FlightCondition, unknown ``signs``, ``cm_ac`` or
+        ``lift_slope`` out of range, or kinematics with an elevation.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Secs 4.2-4.5.
     """
     flight = _flight_of(flyer, flight)
     if signs not in SIGNS:
@@ -368,9 +701,32 @@ def element_arrays(flyer, flight: FlightCondition | None = None, *, nodes_per_se
 
 
 def glide_arrays(elements: ElementArrays, flyer, flight: FlightCondition | None = None) -> ElementArrays:
-    """The gliding comparison at the same speed (1/J = 0): the wings held at their mean stroke
-    angle, every span station at the mean angle of attack it has over the flapping downstroke
-    (seed 003 Sec. 4.6: 'a blade element with the same position and angle of attack')."""
+    """The gliding comparison at the same speed (1/J = 0).
+
+    The wings are held at their mean stroke angle, every span station at the mean angle of attack
+    it has over the flapping downstroke (seed 003 Sec. 4.6: 'a blade element with the same position
+    and angle of attack').
+
+    Parameters
+    ----------
+    elements : ElementArrays
+        The flapping elements (:func:`element_arrays`).
+    flyer : Flyer
+        The flyer.
+    flight : FlightCondition, optional
+        Default ``flyer.flight``.
+
+    Returns
+    -------
+    ElementArrays
+        The gliding elements.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 4.6.
+    """
     flight = _flight_of(flyer, flight)
     kin = flyer.kinematics
     require_no_elevation(kin, "the seed-003 quasi-static pitch stability")
@@ -395,12 +751,41 @@ def glide_arrays(elements: ElementArrays, flyer, flight: FlightCondition | None 
 def direct_pitch_derivative(flyer, flight: FlightCondition | None = None, *, nodes_per_segment: int = 24,
                             span_nodes: int = SPAN_NODES, cm_ac: float = 0.0, lift_slope: float | None = None,
                             step: float = DIRECT_STEP, t=None, ac_shift: tuple[float, float] = (0.0, 0.0)):
-    """Check of the paper's reduction: the pitching moment about y of the same elements (linear
-    lift normal to the chordwise relative flow, C_Mac about the long axis), in 3-D vectors with
-    the chordwise oncoming flow recomputed, differentiated in alpha_b by central differences.
+    """Check of the paper's reduction: the direct dM/dalpha_b of the same elements.
 
-    ac_shift: (dx forward, dz down) [m] added to every aerodynamic centre. Returns (t, time_weights,
-    dM/dalpha_b of both wings per element [N m/rad], shape (nt, nr)).
+    The pitching moment about y of the same elements (linear lift normal to the chordwise relative
+    flow, C_Mac about the long axis), in 3-D vectors with the chordwise oncoming flow recomputed,
+    differentiated in alpha_b by central differences.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    flight : FlightCondition, optional
+        Default ``flyer.flight``.
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+    span_nodes : int
+        Nodes along the span.
+    cm_ac : float
+        Section C_Mac [-].
+    lift_slope : float, optional
+        a [1/rad]; default the wing's.
+    step : float
+        Central-difference step in alpha_b [rad].
+    t : array_like, optional
+        Times [s] to evaluate at (default the cycle's Gauss nodes).
+    ac_shift : tuple of float
+        (dx forward, dz down) [m] added to every aerodynamic centre.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        Times (nt,) [s].
+    time_weights : numpy.ndarray
+        Cycle-mean weights (nt,) [-].
+    derivative : numpy.ndarray
+        dM/dalpha_b of both wings per element, (nt, nr) [N m/rad].
     """
     flight = _flight_of(flyer, flight)
     a = float(flyer.wing.lift_slope if lift_slope is None else lift_slope)
@@ -424,17 +809,36 @@ def direct_pitch_derivative(flyer, flight: FlightCondition | None = None, *, nod
 
 @dataclass(frozen=True)
 class PitchEquilibrium:
-    """Seed 003 eq. 25, F_w (x_w cos gamma + z_w sin gamma) + M_ac = 0, from the cycle-mean
-    element forces of both wings in body axes (the 3-D vectors of direct_pitch_derivative):
+    """Seed 003 eq. 25, F_w (x_w cos gamma + z_w sin gamma) + M_ac = 0, from cycle-mean element forces.
 
-    F_w = |mean force| [N]; gamma [rad] its forward inclination from the body's up axis (-z),
-    tan gamma = F_x / (-F_z); (x_w, z_w) [m] the point of action, the aerodynamic centres
-    weighted by the force component normal to each axis, x_w = sum x_i F_z,i / sum F_z,i,
-    z_w = sum z_i F_x,i / sum F_x,i (cycle means); M_ac [N m] the mean pitching moment about
-    (x_w, z_w), which with these weights is the sum of the elements' moments about their own
-    aerodynamic centres. ``residual`` = the left side of eq. 25, which equals the cycle-mean
-    pitching moment about the CG exactly; the flyer is in pitch equilibrium (for this element
-    model) when it vanishes. ``moment_scale`` = F_w c_bar [N m] sets what "vanishes" means.
+    The forces are those of both wings in body axes (the 3-D vectors of
+    :func:`direct_pitch_derivative`). The flyer is in pitch equilibrium (for this element model)
+    when ``residual`` vanishes.
+
+    Attributes
+    ----------
+    force : float
+        F_w = |mean force| [N].
+    gamma : float
+        Its forward inclination from the body's up axis (-z), tan gamma = F_x / (-F_z) [rad].
+    x_w, z_w : float
+        Point of action [m]: the aerodynamic centres weighted by the force component normal to each
+        axis, x_w = sum x_i F_z,i / sum F_z,i, z_w = sum z_i F_x,i / sum F_x,i (cycle means).
+    M_ac : float
+        Mean pitching moment about (x_w, z_w) [N m] (the sum of the elements' moments about their own
+        aerodynamic centres).
+    residual : float
+        The left side of eq. 25 [N m], equal to the cycle-mean pitching moment about the CG.
+    mean_force_x, mean_force_z : float
+        Cycle-mean force components in body axes [N].
+    moment_scale : float
+        F_w c_bar [N m]: what "vanishes" is measured against.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Eq. 25.
     """
 
     force: float
@@ -485,9 +889,40 @@ class PitchEquilibrium:
 def pitch_equilibrium(flyer, flight: FlightCondition | None = None, *, nodes_per_segment: int = 24,
                       span_nodes: int = SPAN_NODES, cm_ac: float = 0.0, lift_slope: float | None = None,
                       ac_shift: tuple[float, float] = (0.0, 0.0)) -> PitchEquilibrium:
-    """Seed 003 eq. 25 for ``flyer`` at ``flight`` (PitchEquilibrium): the mean force, its
-    inclination, its point of action and the moment about it, of the same elements as
-    direct_pitch_derivative (linear lift a alpha_w normal to the chordwise relative flow)."""
+    """Seed 003 eq. 25 for a flyer at a flight condition.
+
+    The mean force, its inclination, its point of action and the moment about it, of the same
+    elements as :func:`direct_pitch_derivative` (linear lift a alpha_w normal to the chordwise
+    relative flow).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    flight : FlightCondition, optional
+        Default ``flyer.flight``.
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+    span_nodes : int
+        Nodes along the span.
+    cm_ac : float
+        Section C_Mac [-].
+    lift_slope : float, optional
+        a [1/rad]; default the wing's.
+    ac_shift : tuple of float
+        (dx forward, dz down) [m] added to every aerodynamic centre.
+
+    Returns
+    -------
+    PitchEquilibrium
+        Eq. 25's terms.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Eq. 25.
+    """
     flight = _flight_of(flyer, flight)
     a = float(flyer.wing.lift_slope if lift_slope is None else lift_slope)
     kin = flyer.kinematics
@@ -507,9 +942,28 @@ def pitch_equilibrium(flyer, flight: FlightCondition | None = None, *, nodes_per
 
 def equilibrium_of_elements(forces, positions, moments_ac, weights, mean_chord: float, *,
                             wings: float = 1.0) -> PitchEquilibrium:
-    """Eq. 25 of element forces (nt, nr, 3) [N] acting at positions (nt, nr, 3) [m] from the CG in
-    body axes (x forward, z down), with moments about their aerodynamic centres (nt, nr) [N m, y
-    part, nose up], cycle-mean weights (nt,) and ``wings`` copies (2: a mirrored pair)."""
+    """Seed 003 eq. 25 of element forces and positions.
+
+    Parameters
+    ----------
+    forces : numpy.ndarray
+        Element forces (nt, nr, 3) [N] in body axes (x forward, z down).
+    positions : numpy.ndarray
+        Their points of action from the CG (nt, nr, 3) [m].
+    moments_ac : numpy.ndarray
+        Moments about their aerodynamic centres (nt, nr) [N m] (y part, nose up).
+    weights : numpy.ndarray
+        Cycle-mean weights (nt,) [-].
+    mean_chord : float
+        c_bar [m] (for ``moment_scale``).
+    wings : float
+        Copies of the elements (2: a mirrored pair).
+
+    Returns
+    -------
+    PitchEquilibrium
+        Eq. 25's terms.
+    """
     F, pos, wt = np.asarray(forces), np.asarray(positions), np.asarray(weights)
     mean = lambda v: wings * float(np.asarray(v).sum(axis=1) @ wt)            # noqa: E731
     Fx, Fz = mean(F[..., 0]), mean(F[..., 2])
@@ -526,11 +980,28 @@ def equilibrium_of_elements(forces, positions, moments_ac, weights, mean_chord: 
 
 def load_model_pitch_derivative(model, flight: FlightCondition | None = None, *, step: float = 1e-3,
                                 nodes_per_segment: int = 24) -> float:
-    """dM/dalpha_b [N m/rad] of a flapdyn load model (aero/loads.py; e.g. the quasi-steady model the
-    flyer is trimmed with): central differences (step [rad]) of the cycle-mean pitching moment at
-    the body state (U cos alpha_b, U sin alpha_b, 0, theta0), the kinematics fixed to the body. The
-    Taylor & Thomas question asked of the flyer's own aerodynamics; equal to I_y U (M_w cos alpha_b
-    - M_u sin alpha_b) of its stability derivatives."""
+    """dM/dalpha_b of a flapdyn load model by central differences.
+
+    The cycle-mean pitching moment at the body state (U cos alpha_b, U sin alpha_b, 0, theta0), the
+    kinematics fixed to the body: the Taylor & Thomas question asked of the flyer's own
+    aerodynamics; equal to I_y U (M_w cos alpha_b - M_u sin alpha_b) of its stability derivatives.
+
+    Parameters
+    ----------
+    model : LoadModel
+        A load model of the flyer (e.g. the quasi-steady model it is trimmed with).
+    flight : FlightCondition, optional
+        Default the model's flyer's.
+    step : float
+        Central-difference step in alpha_b [rad].
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+
+    Returns
+    -------
+    float
+        dM/dalpha_b [N m/rad].
+    """
     flyer = model.flyer
     flight = _flight_of(flyer, flight)
     t, wt = flyer.kinematics.cycle_quadrature(nodes_per_segment)
@@ -581,10 +1052,93 @@ def _moment_3d(*, phi_s, dphi_s, eta, r, c, dr, speed, alpha_b, delta, x_h, dx, 
 class StaticStability:
     """Quasi-static pitch stability of a flyer at one flight condition (seed 003 Sec. 4).
 
-    Totals are stroke averages of both wings' dM/dalpha_b [N m/rad]; negative = statically stable.
-    ``downstroke + upstroke == total``. ``nondimensional`` = total / (rho/2 U^2 (2 S) c_bar) [1/rad].
-    ``neutral_point_x`` [m]: the CG position (forward of the present CG) at which the total would
-    vanish; ``static_margin`` = -neutral_point_x / c_bar (positive: CG ahead of the neutral point).
+    Totals are stroke averages of both wings' dM/dalpha_b [N m/rad]; negative = statically stable;
+    ``downstroke + upstroke == total``. The verdict (:meth:`verdict`, :attr:`stable`) follows the
+    direct 3-D derivative where it was computed, else eq. 23.
+
+    Attributes
+    ----------
+    flyer : str
+        Flyer name.
+    speed : float
+        Flight speed U [m/s].
+    body_angle_of_attack : float
+        alpha_b [rad].
+    stroke_plane_tilt : float
+        delta, stroke plane turned nose-down from the body x axis [rad].
+    frequency : float
+        Flapping frequency [Hz].
+    pitch_inertia : float
+        I_y [kg m^2].
+    mean_chord : float
+        c_bar [m].
+    wing_area : float
+        S of one wing [m^2].
+    signs : str
+        "geometry" or "paper" (how p and e were set).
+    t : numpy.ndarray
+        (nt,) times [s].
+    r : numpy.ndarray
+        (nr,) radii [m].
+    downstroke_mask : numpy.ndarray
+        (nt,) True on the downstroke.
+    element_derivative : numpy.ndarray
+        (nt, nr) both wings, per element [N m/rad] (eq. 23).
+    span_density : numpy.ndarray
+        (nt, nr) per metre of span [N m/(rad m)].
+    instantaneous : numpy.ndarray
+        (nt,) span-integrated [N m/rad].
+    total : float
+        Stroke-averaged dM/dalpha_b by eq. 23 [N m/rad].
+    downstroke, upstroke : float
+        The half-strokes' shares of ``total`` [N m/rad].
+    nondimensional : float
+        total / (rho/2 U^2 (2 S) c_bar) [1/rad] (NaN at hover).
+    glide_total : float
+        dM/dalpha_b of the gliding comparison (:func:`glide_arrays`) [N m/rad].
+    glide_nondimensional : float
+        The same, nondimensional [1/rad].
+    arm_gradient_x, arm_gradient_z : float
+        d(total)/d(common shift of the aerodynamic centres) forward and down [N m/rad per m].
+    neutral_point_x, neutral_point_z : float
+        CG shift (forward, down) at which ``total`` would vanish [m].
+    static_margin : float
+        -neutral_point_x / c_bar [-] (positive: CG ahead of the neutral point).
+    advance_ratio_min, advance_ratio_max : float
+        Smallest and largest tip advance ratio J = u / (R Omega) over the cycle [-] (inf where none
+        is finite).
+    advance_ratio_mean : float
+        U / (R mean Omega) [-].
+    alpha_w_range : tuple of float
+        Smallest and largest element angle of attack [rad].
+    mean_force_x, mean_force_z : float
+        Cycle-mean linear-lift element forces in body axes [N].
+    direct_total : float or None
+        Stroke-averaged direct 3-D derivative [N m/rad] (None: not computed).
+    ac_shift : tuple of float
+        (dx forward, dz down) added to every aerodynamic centre [m].
+    notes : list of str
+        Caveats in plain words.
+    direct_downstroke, direct_upstroke : float or None
+        Half-stroke shares of ``direct_total`` [N m/rad].
+    direct_arm_gradient_x, direct_arm_gradient_z : float or None
+        Arm gradients of ``direct_total`` [N m/rad per m].
+    max_stroke_angle : float
+        Largest |phi_s| over the stroke [rad] (the sweep of the reduction).
+    equilibrium : PitchEquilibrium or None
+        Eq. 25 (with the direct check).
+    load_model_total : float or None
+        The load model's own dM/dalpha_b [N m/rad] (:func:`load_model_pitch_derivative`).
+    load_model_name : str
+        Its name ("" if none).
+    direct_instantaneous : numpy.ndarray or None
+        (nt,) span-integrated direct derivative [N m/rad].
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 4, eqs 5-25.
     """
 
     flyer: str
@@ -640,6 +1194,7 @@ class StaticStability:
 
     @property
     def verdict_source(self) -> str:
+        """Which derivative the verdict follows: eq. 23 or the direct 3-D derivative."""
         return "eq. 23 (the paper's reduction)" if self.direct_total is None else "the direct 3-D derivative"
 
     @property
@@ -673,6 +1228,7 @@ class StaticStability:
 
     @property
     def verdict_static_margin(self) -> float:
+        """-verdict_neutral_point_x / c_bar [-] (positive: CG ahead of the neutral point)."""
         return -self.verdict_neutral_point_x / self.mean_chord
 
     def reduction_note(self) -> str:
@@ -771,8 +1327,22 @@ class StaticStability:
 
 
 def neutral_point(total: float, gradient: float) -> float:
-    """The common shift s [m] of the centre of gravity (along the axis of ``gradient``) at which
-    total - s * gradient = 0, i.e. moving the CG by s moves every aerodynamic centre by -s."""
+    """The common CG shift at which a stroke-averaged derivative vanishes.
+
+    Solves total - s * gradient = 0: moving the CG by s moves every aerodynamic centre by -s.
+
+    Parameters
+    ----------
+    total : float
+        dM/dalpha_b [N m/rad].
+    gradient : float
+        Its arm gradient along the shift's axis [N m/rad per m].
+
+    Returns
+    -------
+    float
+        s [m] (along the axis of ``gradient``).
+    """
     return total / gradient if gradient else math.nan
 
 
@@ -780,14 +1350,53 @@ def static_pitch_stability(flyer, flight: FlightCondition | None = None, *, node
                            span_nodes: int = SPAN_NODES, cm_ac: float = 0.0, lift_slope: float | None = None,
                            ac_shift: tuple[float, float] = (0.0, 0.0), signs: str = "geometry",
                            direct_check: bool = True, loads=None) -> StaticStability:
-    """Taylor & Thomas (2002) quasi-static pitch stability of ``flyer`` at ``flight``.
+    """Taylor & Thomas (2002) quasi-static pitch stability of a flyer in forward flight.
 
-    ac_shift: (dx forward, dz down) [m] added to every element's aerodynamic centre (the same as
-    moving the CG by (-dx, -dz)). The kinematics are used as given (no trim here).
-    direct_check: also the direct 3-D derivative (and its arm gradients), which the verdict then
-    follows (StaticStability.verdict_total), and eq. 25 (pitch_equilibrium).
-    loads: a load model of the flyer (aero/loads.py): its own dM/dalpha_b as well
-    (load_model_pitch_derivative).
+    The sign of dM/dalpha_b with the wing kinematics fixed to the body, blade element by blade
+    element (module docstring); negative is statically stable, hover is neutral to first order.
+    The kinematics are used as given (no trim here).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (no elevation).
+    flight : FlightCondition, optional
+        Default ``flyer.flight``.
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+    span_nodes : int
+        Nodes along the span.
+    cm_ac : float
+        Section C_Mac [-] in [-2, 2].
+    lift_slope : float, optional
+        a [1/rad]; default ``flyer.wing.lift_slope``.
+    ac_shift : tuple of float
+        (dx forward, dz down) [m] added to every element's aerodynamic centre (the same as moving
+        the CG by (-dx, -dz)); each in [-10, 10].
+    signs : {"geometry", "paper"}
+        p and e from the geometry, or p = e = 1 (eq. 23 as printed).
+    direct_check : bool
+        Also the direct 3-D derivative (and its arm gradients), which the verdict then follows
+        (``StaticStability.verdict_total``), and eq. 25 (:func:`pitch_equilibrium`).
+    loads : LoadModel, optional
+        A load model of the flyer: its own dM/dalpha_b as well (:func:`load_model_pitch_derivative`).
+
+    Returns
+    -------
+    StaticStability
+        Totals, neutral points, static margin, the gliding comparison and notes.
+
+    Raises
+    ------
+    InputError
+        For an ``ac_shift``, ``cm_ac``, ``lift_slope`` or ``signs`` out of range, a ``flight`` that
+        is not a FlightCondition, or kinematics with an elevation.
+
+    References
+    ----------
+    .. [1] Taylor, G. K. & Thomas, A. L. R. (2002). Animal flight dynamics II. Longitudinal
+       stability in flapping flight. J. Theor. Biol. 214, 351-370.
+       Sec. 4, eqs 5-25.
     """
     flight = _flight_of(flyer, flight)
     dxs = require_number("ac_shift[0]", ac_shift[0], low=-10.0, high=10.0, unit="m")

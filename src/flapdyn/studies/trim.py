@@ -43,8 +43,39 @@ BALANCE_TOL = 1e-9   # |mean X|/W, |mean Z + W|/W and |mean M|/(W R) below this 
 
 @dataclass(frozen=True)
 class TrimResult:
-    """Outcome of a trim. ``values`` are SI (rad, Hz); ``residual`` is
-    (mean X / W, (mean Z + W) / W, mean M / (W R)); ``success`` says whether it balanced."""
+    """Outcome of a trim (:func:`trim`).
+
+    Attributes
+    ----------
+    flyer : Flyer
+        The trimmed flyer (the solved variables written in).
+    method : str
+        ``"sftc"``, ``"aftc"`` or ``"none"``.
+    solved_for : tuple of str
+        The trim variables solved for (see :func:`get_variable`).
+    values : dict
+        Solved variable -> value [SI: rad, Hz]; empty for a failed SFTC trim and for ``"none"``.
+    mean_loads : tuple of float
+        Cycle-mean (X, Z, M) at the trim state [N, N, N m], body axes.
+    residual : tuple of float
+        (forward force / W, (W - up force) / W, M / (W R)) [-] (:func:`balance_residual`).
+    success : bool
+        Whether the loads balanced (every |residual| below BALANCE_TOL = 1e-9) with no variable on
+        a bound.
+    reason : str
+        Why the trim failed (or why it is not balanced), in plain words; "" on success.
+    sensitivity : dict
+        ``{"per_percent_air_density": {variable: change}}``: the change of each solved variable for
+        +1 % air density [deg for angles, Hz for the frequency]; large values flag the
+        ill-conditioned trim near alpha = 45 deg. Empty when not computed.
+    info : dict
+        For a failed trim: ``shortfall`` (1 - largest mean lift / W) [-] and ``minimum_frequency``
+        [Hz] where known.
+    initial : dict
+        The solved variables' values before the trim [SI].
+    model : LoadModel or None
+        The load model, bound to the trimmed flyer.
+    """
 
     flyer: Flyer
     method: str
@@ -74,13 +105,39 @@ class TrimResult:
         return []
 
     def display_values(self, which: str = "values") -> dict:
-        """Solved (or, with which="initial", starting) values in display units (deg, Hz)."""
+        """Solved (or starting) values in display units.
+
+        Parameters
+        ----------
+        which : {"values", "initial"}
+            Which field to show.
+
+        Returns
+        -------
+        dict
+            Variable -> value [deg for angles, Hz for the frequency].
+        """
         return {k: _display(k, v) for k, v in getattr(self, which).items()}
 
 
 def mean_loads(model, nodes_per_segment: int = 24) -> tuple[float, float, float]:
-    """Cycle means of X, Z [N] and M [N m] (body axes) of a load model (or a flyer's own model)
-    at the trim state (chi = 0 at hover, the free stream in forward flight)."""
+    """Cycle means of X, Z and M of a load model at the trim state.
+
+    The trim state is chi = 0 at hover, the free stream in forward flight
+    (:meth:`Flyer.trim_state`).
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        A load model, or a flyer (its file's model).
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle (:meth:`Kinematics.cycle_quadrature`).
+
+    Returns
+    -------
+    tuple of float
+        (mean X [N], mean Z [N], mean M [N m]) in body axes.
+    """
     model = as_load_model(model)
     flyer = model.flyer
     t, w = flyer.kinematics.cycle_quadrature(nodes_per_segment)
@@ -89,8 +146,20 @@ def mean_loads(model, nodes_per_segment: int = 24) -> tuple[float, float, float]
 
 
 def earth_components(flyer: Flyer, X, Z):
-    """(forward, up) components [N] of the body-axes force (X, Z) with the body at its trim angle
-    chi above the horizontal (models/flight.py)."""
+    """Forward and up components of a body-axes force with the body at its trim angle.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (its ``flight.body_angle`` chi [rad] above the horizontal).
+    X, Z : float or array_like
+        Body-axes force components [N] (x forward, z down).
+
+    Returns
+    -------
+    tuple
+        (forward, up) force components [N] in earth axes.
+    """
     chi = flyer.flight.body_angle
     if chi == 0.0:
         return X, -Z
@@ -98,8 +167,22 @@ def earth_components(flyer: Flyer, X, Z):
 
 
 def balance_residual(flyer: Flyer, loads) -> tuple[float, float, float]:
-    """(forward force / W, (W - up force) / W, M / (W R)): zero when the cycle-mean loads balance the
-    weight; at level hover (mean X / W, (mean Z + W) / W, mean M / (W R))."""
+    """Residual of the force and moment balance, zero when the cycle-mean loads balance the weight.
+
+    At level hover it is (mean X / W, (mean Z + W) / W, mean M / (W R)).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (weight W [N], wing length R [m], body angle).
+    loads : tuple of float
+        Cycle-mean (X, Z, M) [N, N, N m] in body axes.
+
+    Returns
+    -------
+    tuple of float
+        (forward force / W, (W - up force) / W, M / (W R)) [-].
+    """
     X, Z, M = loads
     W = flyer.weight
     forward, up = earth_components(flyer, X, Z)
@@ -110,9 +193,25 @@ BLOCK = 16   # flyers per array call of the batched mean loads (keeps the arrays
 
 
 def batch_mean_loads(models, nodes_per_segment: int = 24, quadrature=None) -> np.ndarray:
-    """mean_loads of many load models (or flyers) (B, 3): those whose flyers share their
-    quadrature phases are computed together (array code over blocks of the batch).
-    ``quadrature``: (phase, weights) when the caller knows that every flyer has this one."""
+    """:func:`mean_loads` of many load models (or flyers) at once.
+
+    Flyers that share their quadrature phases are computed together (array code over blocks of
+    the batch).
+
+    Parameters
+    ----------
+    models : sequence of LoadModel or Flyer
+        The models (a flyer stands for its file's model).
+    nodes_per_segment : int
+        Gauss nodes per smooth segment of the cycle.
+    quadrature : tuple of numpy.ndarray, optional
+        (phase [-], weights [-]) when the caller knows that every flyer has this one.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (B, 3): mean X, Z [N] and M [N m] of each model.
+    """
     models = [as_load_model(m) for m in models]
     flyers = [m.flyer for m in models]
     out = np.empty((len(flyers), 3))
@@ -141,8 +240,20 @@ TRIM_FIELDS = {"alpha": ("kinematics.pitch.downstroke_deg", "kinematics.pitch.up
 
 
 def trimmed_values(values: dict, result: "TrimResult") -> dict:
-    """Flat dotted flyer-file values with the solved trim variables written in: the file of the
-    trimmed flyer."""
+    """Flat dotted flyer-file values with the solved trim variables written in.
+
+    Parameters
+    ----------
+    values : dict
+        Flat dotted flyer-file values (SI, ``*_deg`` in degrees).
+    result : TrimResult
+        The trim.
+
+    Returns
+    -------
+    dict
+        The values of the trimmed flyer's file (angles in degrees, frequency in Hz).
+    """
     out = dict(values)
     for name, value in result.display_values().items():
         for key in TRIM_FIELDS[name]:
@@ -151,6 +262,27 @@ def trimmed_values(values: dict, result: "TrimResult") -> dict:
 
 
 def get_variable(flyer: Flyer, name: str) -> float:
+    """The current value of a trim variable of a flyer.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    name : str
+        One of ``alpha``, ``alpha_d``, ``alpha_u`` (piecewise pitch law only), ``amplitude``,
+        ``offset``, ``frequency``, ``body_angle``, ``stroke_plane``.
+
+    Returns
+    -------
+    float
+        The value [rad, or Hz for the frequency].
+
+    Raises
+    ------
+    InputError
+        Naming ``analysis.trim_for`` for an unknown variable, or a pitch angle of a law that is not
+        piecewise.
+    """
     k = flyer.kinematics
     if name in ("alpha", "alpha_d", "alpha_u"):
         if not isinstance(k.pitch, PiecewisePitch):
@@ -170,6 +302,27 @@ def get_variable(flyer: Flyer, name: str) -> float:
 
 
 def set_variable(flyer: Flyer, name: str, value: float) -> Flyer:
+    """A copy of the flyer with one trim variable set.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    name : str
+        Trim variable (as :func:`get_variable`; ``alpha`` sets both half-strokes).
+    value : float
+        New value [rad, or Hz for the frequency].
+
+    Returns
+    -------
+    Flyer
+        The new flyer.
+
+    Raises
+    ------
+    InputError
+        For an unknown variable or a value outside the schema's range.
+    """
     k = flyer.kinematics
     if name in ("alpha", "alpha_d", "alpha_u"):
         get_variable(flyer, name)
@@ -205,11 +358,55 @@ def _with(model: LoadModel, name: str, value: float) -> LoadModel:
 
 
 def trim(subject, method: str | None = None, solve_for=None, *, sensitivity: bool = True) -> TrimResult:
-    """Trim a flyer (its own load model) or a load model's flyer at its flight condition (hover,
-    or forward flight at flight.speed): the cycle-mean loads at the trim state balance the weight
-    (earth axes, body at flight.body_angle).
-    ``method``: 'sftc', 'aftc' or 'none' (default: the flyer file's analysis.trim);
-    ``solve_for``: variable name(s) (default: the flyer file's analysis.trim_for)."""
+    """Trim a flyer at its flight condition: the cycle-mean loads at the trim state balance the weight.
+
+    Hover, or forward flight at ``flight.speed``; the balance is in earth axes with the body at
+    ``flight.body_angle``. SFTC (symmetric flapping, x_h = 0) solves one variable for mean lift =
+    weight; AFTC solves three variables for mean X = 0, mean Z = -m g, mean M = 0 (seed 000
+    Sec. III.B). The mean loads come from the load model itself, so any waveform, pitch law and
+    model trims.
+
+    Parameters
+    ----------
+    subject : LoadModel or Flyer
+        A load model (trimmed at its flyer), or a flyer (its file's model).
+    method : {"sftc", "aftc", "none"}, optional
+        Trim method; default the flyer file's ``analysis.trim``. ``"none"`` only evaluates the
+        balance.
+    solve_for : str or sequence of str, optional
+        Variable name(s), comma-separated or a sequence: one of ``alpha``, ``amplitude``,
+        ``frequency`` for SFTC; three different ones of ``alpha_d``, ``alpha_u``, ``amplitude``,
+        ``offset``, ``frequency``, ``body_angle``, ``stroke_plane`` for AFTC. Default the flyer
+        file's ``analysis.trim_for``.
+    sensitivity : bool
+        Also trim at +1 % air density and record the change of each solved variable.
+
+    Returns
+    -------
+    TrimResult
+        The trimmed flyer and model, the solved values [rad, Hz], mean loads [N, N, N m] and the
+        residual; ``success`` False with a ``reason`` when no balance exists (e.g. too little lift).
+
+    Raises
+    ------
+    InputError
+        For an unknown method or variable, a fixed-kinematics model (a surrogate) with a trim that
+        would change its kinematics, or an SFTC trim of a flyer that is not symmetric (forward
+        flight, tilted stroke plane, x_h != 0, stroke offset, alpha_u != alpha_d).
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978.
+       Sec. III.B.
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> result = flapdyn.trim(flapdyn.load_flyer("hawkmoth"), "sftc", "alpha")
+    >>> result.success
+    True
+    """
     model = as_load_model(subject)
     flyer = model.flyer
     method = method or flyer.defaults.trim
@@ -405,12 +602,27 @@ def _density_sensitivity(result: TrimResult, method: str) -> dict:
 
 
 def trim_batch(subjects, method: str | None = None, solve_for=None) -> list:
-    """trim (without the density sensitivity) of many flyers at once: the symmetric trims solve
-    their lift balances together (SciPy's vectorized Chandrupatla root finder on the batched mean
-    loads, bracketed around a scaling-law guess within the bounds of _trim_sftc); flyers whose
-    bracket fails, and the aftc and none methods, take the one-flyer path, which also words the
-    failures. ``subjects``: load models or flyers (their own models). Returns, per flyer, a
-    TrimResult or the InputError that its inputs raise."""
+    """:func:`trim` (without the density sensitivity) of many flyers at once.
+
+    The symmetric trims solve their lift balances together (SciPy's vectorized Chandrupatla root
+    finder on the batched mean loads, bracketed around a scaling-law guess within the bounds of the
+    one-flyer trim); flyers whose bracket fails, and the aftc and none methods, take the one-flyer
+    path, which also words the failures.
+
+    Parameters
+    ----------
+    subjects : sequence of LoadModel or Flyer
+        Load models, or flyers (their own models).
+    method : {"sftc", "aftc", "none"}, optional
+        Trim method; default each flyer file's own.
+    solve_for : str or sequence of str, optional
+        Variable name(s); default each flyer file's own.
+
+    Returns
+    -------
+    list
+        Per subject, a :class:`TrimResult` or the :class:`InputError` its inputs raise.
+    """
     out: list = [None] * len(subjects)
     groups: dict = {}
     models: list = [None] * len(subjects)

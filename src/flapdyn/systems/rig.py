@@ -36,8 +36,20 @@ FLYER_TO_RIG = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 @dataclass(frozen=True)
 class Drive:
-    """Loads linear in the pin velocity: ``table(t)`` gives f0 (nt, 3) [N, N, N m] and G (nt, 3, 3)
-    [N s/m, N s/m; N m s] at times t [s]; period [s], breakpoints [s] in [0, period)."""
+    """A rig drive: loads about the pin linear in the pin velocity.
+
+    Attributes
+    ----------
+    table : callable
+        ``table(t)`` -> (f0 (nt, 3) [N, N, N m], G (nt, 3, 3) [N s/m, N s/m, N m s]) at times t [s]:
+        [F_T, F_N, M_P] = f0 + G [v_T, v_N, theta'].
+    period : float
+        Period [s].
+    breakpoints : tuple of float
+        Times in [0, period) where the loads are not smooth [s].
+    name : str
+        Name of the drive.
+    """
 
     table: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     period: float
@@ -46,22 +58,61 @@ class Drive:
 
 
 def mechanism_model(flyer, frequency: float, thrust_offset: float):
-    """The load model of the mechanism flyer at ``frequency`` [Hz], its wing root e_T [m] above the
-    pin (flyer x_h = -e_T: the flyer's x is the thrust axis's downward normal)."""
+    """The load model of the mechanism flyer at a frequency, its wing root e_T above the pin.
+
+    The flyer's x is the thrust axis's downward normal, so x_h = -e_T.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The mechanism's flyer.
+    frequency : float
+        Flapping frequency [Hz].
+    thrust_offset : float
+        e_T [m].
+
+    Returns
+    -------
+    LoadModel
+        The flyer's load model at that frequency and hinge offset.
+    """
     flyer = flyer.replace(kinematics=replace(flyer.kinematics, frequency=float(frequency)),
                           body=replace(flyer.body, hinge_offset=-float(thrust_offset)))
     return as_load_model(flyer)
 
 
 def flapping_drive(model, wing_mass: float = 0.0, wing_cm_radius: float = 0.0) -> Drive:
-    """The mechanism's loads about the pin from a load model (a LoadModel or a flyer) of its wing,
-    linearized in the body velocity at rest (complex step, aero.linearization), plus the inertial
-    reaction of the two flapping wings (``wing_mass`` [kg] each, centre of mass ``wing_cm_radius``
-    [m] out along the span): their centres move by r_w sin(phi) along the flyer's x axis (the thrust
-    axis's normal), so the body feels F_N = 2 m_w r_w (sin phi)'' at the wing root (the lateral
-    parts cancel; the force passes through the root, on the normal through the pin, so it has no
+    """The mechanism's loads about the pin from a load model of its wing, plus the wings' inertia.
+
+    The loads are linearized in the body velocity at rest (complex step, aero.linearization). The
+    inertial reaction of the two flapping wings (``wing_mass`` each, centre of mass
+    ``wing_cm_radius`` out along the span) is F_N = 2 m_w r_w (sin phi)'' at the wing root (the
+    lateral parts cancel; it passes through the root, on the normal through the pin, so it has no
     moment about the pin). Zero mean: it leaves the averaged equilibria and direct averaging as they
-    are, and acts through the vibration of the pin."""
+    are, and acts through the vibration of the pin.
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        Load model of the mechanism's wing (a flyer stands for its file's model).
+    wing_mass : float
+        Mass of one wing m_w [kg].
+    wing_cm_radius : float
+        Radius of the wing's centre of mass r_w [m].
+
+    Returns
+    -------
+    Drive
+        The drive.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Eq. 8 (linearized loads).
+    .. [2] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+    """
     model = as_load_model(model)
     body, kin = model.flyer.body, model.flyer.kinematics
     per_unit = np.array([body.mass, body.mass, body.pitch_inertia])
@@ -79,18 +130,54 @@ def flapping_drive(model, wing_mass: float = 0.0, wing_cm_radius: float = 0.0) -
 
 
 def propeller_slope(thrust: float, disk_radius: float, air_density: float = 1.225) -> float:
-    """Quasi-steady thrust slope -dT/dV = T / (2 v_i) = sqrt(rho A T / 2) [N s/m], v_i the momentum-
-    theory induced velocity sqrt(T / (2 rho A)) of a disk of radius ``disk_radius`` [m] (estimate: the
-    blade inflow held fixed); used for the axial and the normal (H-force) slope alike."""
+    """Quasi-steady thrust slope -dT/dV = T / (2 v_i) = sqrt(rho A T / 2) of a propeller disk.
+
+    v_i is the momentum-theory induced velocity sqrt(T / (2 rho A)) of a disk of radius
+    ``disk_radius`` (an estimate: the blade inflow held fixed); used for the axial and the normal
+    (H-force) slope alike.
+
+    Parameters
+    ----------
+    thrust : float
+        Thrust T [N].
+    disk_radius : float
+        Disk radius [m].
+    air_density : float
+        rho [kg/m^3].
+
+    Returns
+    -------
+    float
+        Slope [N s/m].
+    """
     return float(np.sqrt(air_density * np.pi * disk_radius ** 2 * thrust / 2.0))
 
 
 def propeller_drive(thrust: float, geometry: RigGeometry, disk_radius: float, station: float,
                     period: float = 0.05) -> Drive:
-    """Constant thrust T0 [N] with quasi-steady velocity terms at the propeller (e_T above the pin,
-    ``station`` x_p [m] ahead of it along the thrust axis), k = propeller_slope(T0, disk_radius):
-    F_T = T0 - k (v_T - e_T theta'), F_N = -k (v_N + x_p theta'), M_P = -e_T F_T + x_p F_N.
-    Time-invariant; ``period`` [s] only sets the time base of the analyses."""
+    """Constant-thrust propeller drive with quasi-steady velocity terms (time-invariant).
+
+    With k = propeller_slope(T0, disk_radius): F_T = T0 - k (v_T - e_T theta'),
+    F_N = -k (v_N + x_p theta'), M_P = -e_T F_T + x_p F_N.
+
+    Parameters
+    ----------
+    thrust : float
+        T0 [N].
+    geometry : RigGeometry
+        The rig (its thrust offset e_T [m]).
+    disk_radius : float
+        Disk radius [m].
+    station : float
+        x_p, propeller ahead of the pin along the thrust axis [m].
+    period : float
+        Time base of the analyses [s] (the drive is time-invariant).
+
+    Returns
+    -------
+    Drive
+        The drive.
+    """
     e, xp, k = geometry.thrust_offset, station, propeller_slope(thrust, disk_radius)
     f0 = np.array([thrust, 0.0, -e * thrust])
     forces = np.array([[-k, 0.0, k * e], [0.0, -k, -k * xp]])
@@ -103,8 +190,26 @@ def propeller_drive(thrust: float, geometry: RigGeometry, disk_radius: float, st
 
 
 def rig_rates(x, f0, G, geo: RigGeometry):
-    """d/dt (gamma, theta, gamma', theta') at x (..., 4) with loads f0 (..., 3), G (..., 3, 3)
-    broadcastable against x[..., 0]; complex-step safe."""
+    """State derivative of the rig, d/dt (gamma, theta, gamma', theta') (module docstring).
+
+    Complex-step safe.
+
+    Parameters
+    ----------
+    x : array_like
+        States (..., 4) [rad, rad, rad/s, rad/s].
+    f0 : array_like
+        Drive loads (..., 3) [N, N, N m], broadcastable against ``x[..., 0]``.
+    G : array_like
+        Drive velocity gains (..., 3, 3) [N s/m, N s/m, N m s].
+    geo : RigGeometry
+        The rig.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., 4) [rad/s, rad/s, rad/s^2, rad/s^2].
+    """
     gam, th, gd, td = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
     L, m, eg = geo.rod_length, geo.body_mass, geo.cg_offset
     a = (m + geo.rod_mass / 3.0) * L * L
@@ -125,7 +230,20 @@ def rig_rates(x, f0, G, geo: RigGeometry):
 
 
 def rig_energy(x, geo: RigGeometry) -> np.ndarray:
-    """Kinetic plus potential energy [J] of the rig at states x (..., 4) (pivot at zero height)."""
+    """Kinetic plus potential energy of the rig (pivot at zero height).
+
+    Parameters
+    ----------
+    x : array_like
+        States (..., 4) [rad, rad, rad/s, rad/s].
+    geo : RigGeometry
+        The rig.
+
+    Returns
+    -------
+    numpy.ndarray
+        Energy (...) [J].
+    """
     gam, th, gd, td = (x[..., i] for i in range(4))
     L, m, eg = geo.rod_length, geo.body_mass, geo.cg_offset
     kinetic = 0.5 * ((m + geo.rod_mass / 3.0) * L * L * gd ** 2 + (geo.body_inertia + m * eg * eg) * td ** 2) \
@@ -134,7 +252,26 @@ def rig_energy(x, geo: RigGeometry) -> np.ndarray:
 
 
 def rig_system(geometry: RigGeometry, drive: Drive) -> PeriodicSystem:
-    """The rig with a drive as a PeriodicSystem in physical time (period: the drive's)."""
+    """The rig with a drive as a PeriodicSystem in physical time (period: the drive's).
+
+    Parameters
+    ----------
+    geometry : RigGeometry
+        The rig.
+    drive : Drive
+        Flapping mechanism or propeller.
+
+    Returns
+    -------
+    PeriodicSystem
+        State (gamma, theta, gamma', theta') [rad, rad, rad/s, rad/s].
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Secs. 4.3-4.5.
+    """
     cache = {}
 
     def loads_at(t):

@@ -27,8 +27,19 @@ COLUMN = re.compile(r"^pt(\d+)_([XYZ])$")
 
 @dataclass(frozen=True)
 class PointFile:
-    """``points`` (frames, n, 3) in the file's unit (NaN: not digitized), ``numbers`` (n,) the
-    DLTdv point numbers, ``layout``: "flat csv" or "sparse tsv", ``path``."""
+    """The 3-D marker points of a DLTdv file.
+
+    Attributes
+    ----------
+    points : numpy.ndarray
+        (frames, n, 3) coordinates in the file's length unit (NaN: not digitized).
+    numbers : tuple of int
+        (n,) the DLTdv point numbers.
+    layout : str
+        "flat csv" or "sparse tsv".
+    path : str
+        The file read.
+    """
 
     points: np.ndarray
     numbers: tuple
@@ -44,7 +55,23 @@ class PointFile:
 
 
 def read_points(path) -> PointFile:
-    """A DLTdv flat CSV or sparse TSV file (module docstring); InputError naming the file otherwise."""
+    """Read a DLTdv flat CSV or sparse TSV points file (module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        The file (DLTdv xyzpts).
+
+    Returns
+    -------
+    PointFile
+        The points.
+
+    Raises
+    ------
+    InputError
+        Naming the file if it does not exist, cannot be read, or is not a DLTdv points file.
+    """
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8-sig")
@@ -109,7 +136,22 @@ def _sparse(lines, p: Path) -> PointFile:
 
 
 def write_points(path, points, numbers=None) -> Path:
-    """The flat DLTdv CSV of ``points`` (frames, n, 3) (NaN written as NaN, 6 decimals as DLTdv7)."""
+    """Write the flat DLTdv CSV of points (NaN written as NaN, 6 decimals as DLTdv7).
+
+    Parameters
+    ----------
+    path : path-like
+        Output file.
+    points : array_like
+        (frames, n, 3) coordinates (any length unit).
+    numbers : sequence of int, optional
+        DLTdv point numbers; default 1..n.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     pts = np.asarray(points, dtype=float)
     numbers = list(range(1, pts.shape[1] + 1)) if numbers is None else list(numbers)
     header = ",".join(f"pt{n}_{a}" for n in numbers for a in "XYZ")

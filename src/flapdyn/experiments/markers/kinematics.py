@@ -43,11 +43,44 @@ POINTS = ("head", "tail", "wing_base", "trailing_edge", "wing_tip")
 
 @dataclass(frozen=True)
 class MeasuredKinematics:
-    """Per frame (n,): time t [s] (from the first frame kept), body pitch theta [rad], q [rad/s],
-    u, w [m/s] (body axes), V_x [m/s] (horizontal, along the heading), the wing's phi, eta and
-    elevation [rad] with their first and second derivatives, the stroke position tip_arm [m],
-    the span length [m]; the wingbeat boundaries [s], frequency [Hz], stroke amplitude [deg];
-    notes (gaps filled, frames cut, the smoothing)."""
+    """Body and wing kinematics measured from marker data, per frame.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        (n,) time [s] from the first frame kept.
+    theta : numpy.ndarray
+        Body pitch [rad].
+    q : numpy.ndarray
+        Pitch rate [rad/s].
+    u, w : numpy.ndarray
+        Body-axes velocity [m/s].
+    V_x : numpy.ndarray
+        Horizontal velocity along the heading [m/s].
+    angles : dict
+        ``phi``, ``eta``, ``elevation`` [rad] and their first (``dphi``, ...) [rad/s] and second
+        (``ddphi``, ...) [rad/s^2] derivatives.
+    tip_arm : numpy.ndarray
+        Stroke position: forward arm of the wing tip [m].
+    span : numpy.ndarray
+        Wing span length [m].
+    boundaries : numpy.ndarray
+        Wingbeat boundaries (mid-downstrokes) [s].
+    frequency_hz : float
+        Wingbeat frequency [Hz].
+    stroke_amplitude_deg : float
+        Stroke amplitude [deg].
+    first_frame : int
+        Index of the first frame kept.
+    notes : tuple of str
+        Gaps filled, frames cut, the smoothing.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Materials and Methods, "Processing of the moth experimental data".
+    """
 
     t: np.ndarray
     theta: np.ndarray
@@ -84,9 +117,29 @@ class MeasuredKinematics:
 
 
 def measured_kinematics(file, setup, stroke_plane_tilt: float = 0.0) -> MeasuredKinematics:
-    """The kinematics of a DLTdv PointFile (files.py) with a MarkerSetup (setup.py); the wing
-    angles in the stroke plane turned nose-down by ``stroke_plane_tilt`` [rad] from the body axis
-    (the flyer's flight.stroke_plane_tilt)."""
+    """The kinematics of a DLTdv point file with a marker setup.
+
+    Parameters
+    ----------
+    file : PointFile
+        The points (files.py).
+    setup : MarkerSetup
+        Roles, frame rate, unit and up axis (setup.py).
+    stroke_plane_tilt : float
+        Stroke plane turned nose-down from the body axis [rad] (the flyer's
+        ``flight.stroke_plane_tilt``); the wing angles are measured in it.
+
+    Returns
+    -------
+    MeasuredKinematics
+        Body and wing kinematics.
+
+    Raises
+    ------
+    InputError
+        Without a frame rate, with fewer than 8 complete frames, a gap longer than
+        ``max_gap_frames``, or less than one whole wingbeat.
+    """
     if setup.fps is None:
         raise InputError("fps", None, "give the frame rate: --fps N or fps = N in the roles file")
     raw = {role: file.point(setup.roles[role]) * setup.scale for role in POINTS}

@@ -31,9 +31,29 @@ from flapdyn.errors import InputError
 
 @dataclass(frozen=True)
 class MarkerMoments:
-    """Loads X, Z, M (n,) [N, N m] along the measured motion, M_u, M_w, M_q (n,) per unit pitch
-    inertia at rest, the mean pitch theta_m [rad], the lift over weight, the window [s] of the
-    budget, the budget (studies/budget.RestoringBudget), the Dataset it was computed from."""
+    """Loads, derivatives and restoring-moment budget along a measured motion.
+
+    Attributes
+    ----------
+    X, Z : numpy.ndarray
+        (n,) aerodynamic forces in body axes [N].
+    M : numpy.ndarray
+        (n,) pitching moment [N m].
+    M_u, M_w : numpy.ndarray
+        (n,) derivatives per unit pitch inertia at rest [1/(m s)].
+    M_q : numpy.ndarray
+        (n,) [1/s].
+    theta_mean : float
+        Mean pitch theta_m [rad].
+    lift_to_weight : float
+        Mean lift over weight [-].
+    window : tuple of float
+        Time window of the budget [s].
+    budget : RestoringBudget
+        The budget (studies/budget.py).
+    dataset : xarray.Dataset
+        The data it was computed from.
+    """
 
     X: np.ndarray
     Z: np.ndarray
@@ -53,16 +73,54 @@ class MarkerMoments:
 
 
 def marker_flyer(kin, flyer):
-    """The flyer whose morphology the loads use, at the measured wingbeat frequency (the
-    quasi-steady model's rotational damping scales with it); its own stroke and pitch laws are
-    not used."""
+    """The flyer whose morphology the loads use, at the measured wingbeat frequency.
+
+    The quasi-steady model's rotational damping scales with the frequency; the flyer's own stroke
+    and pitch laws are not used.
+
+    Parameters
+    ----------
+    kin : MeasuredKinematics
+        The measured kinematics.
+    flyer : Flyer
+        The morphology flyer.
+
+    Returns
+    -------
+    Flyer
+        The flyer at ``kin.frequency_hz``.
+    """
     return flyer.replace(kinematics=flyer.kinematics.replace(frequency=kin.frequency_hz))
 
 
 def marker_moments(kin, model, start: float | None = None) -> MarkerMoments:
-    """Loads, derivatives and the first-wingbeat budget (module docstring) of MeasuredKinematics
-    ``kin`` with a LoadModel ``model``; ``start`` [s, from the first frame kept]: the perturbation
-    (default the first frame)."""
+    """Loads, derivatives and the first-wingbeat budget of measured kinematics (module docstring).
+
+    Parameters
+    ----------
+    kin : MeasuredKinematics
+        The measured kinematics.
+    model : LoadModel
+        Load model of the morphology flyer.
+    start : float, optional
+        Time of the perturbation [s, from the first frame kept]; default the first frame.
+
+    Returns
+    -------
+    MarkerMoments
+        Loads, derivatives and budget.
+
+    Raises
+    ------
+    InputError
+        If fewer than two whole wingbeats follow ``start``, or the wingbeat's mean pitch rate is zero.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Materials and Methods; Fig. 6.
+    """
     ks = kin.kinematic_state()
     chi = kin.body_states()
     X, Z, M = (np.real(v) for v in model.evaluate(chi, ks))

@@ -16,7 +16,19 @@ from flapdyn.experiments.markers.moments import marker_flyer, marker_moments
 
 @dataclass(frozen=True)
 class MarkerReport:
-    """The file's kinematics (MeasuredKinematics), moments (MarkerMoments), the model, the file."""
+    """Everything one marker file gave.
+
+    Attributes
+    ----------
+    kinematics : MeasuredKinematics
+        The measured kinematics.
+    moments : MarkerMoments
+        Loads, derivatives and budget.
+    model : LoadModel
+        The load model used.
+    file : PointFile
+        The file read.
+    """
 
     kinematics: object
     moments: object
@@ -89,8 +101,39 @@ class MarkerReport:
 
 def analyze_markers(path, setup, *, flyer="hawkmoth_sun", loads: str = "unsteady", start: float | None = None,
                     overrides: dict | None = None) -> MarkerReport:
-    """Read a DLTdv file, get its kinematics with the MarkerSetup, and the loads and budget with
-    the load model ``loads`` of ``flyer``'s morphology (experiments/markers/moments.py)."""
+    """Analyze a DLTdv marker file: kinematics, loads and the restoring-moment budget.
+
+    Parameters
+    ----------
+    path : path-like
+        DLTdv points file (flat CSV or sparse TSV).
+    setup : MarkerSetup
+        Roles, frame rate, unit and up axis.
+    flyer : str or Flyer
+        Flyer whose morphology the loads use; default ``hawkmoth_sun``.
+    loads : str
+        Load model name; default ``unsteady`` (seed 001's refined model).
+    start : float, optional
+        Time of the perturbation [s, from the first frame kept]; default the first frame.
+    overrides : dict, optional
+        Dotted flyer-file overrides (:func:`flapdyn.load_flyer`).
+
+    Returns
+    -------
+    MarkerReport
+        Kinematics, moments, model and file.
+
+    Raises
+    ------
+    InputError
+        For a bad file, setup, flyer or load model, or too short a record.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Materials and Methods, "Processing of the moth experimental data"; Fig. 6.
+    """
     from flapdyn.aero.registry import load_model
     from flapdyn.models.species import load_flyer
 
@@ -102,9 +145,29 @@ def analyze_markers(path, setup, *, flyer="hawkmoth_sun", loads: str = "unsteady
 
 
 def stroke_sign_pattern(report) -> dict:
-    """Seed 001 Fig. 6 (a)-(f) over the first wingbeat: the sign of Delta V_x (times -1 for a
-    pitch-down disturbance, as the figure plots it) against the stroke position, early and late in
-    the downstroke and the upstroke (the first and last thirds of each half-stroke)."""
+    """Seed 001 Fig. 6 (a)-(f) over the first wingbeat: the sign of Delta V_x against the stroke position.
+
+    Delta V_x is taken times -1 for a pitch-down disturbance, as the figure plots it; early and
+    late in the downstroke and the upstroke (the first and last thirds of each half-stroke).
+
+    Parameters
+    ----------
+    report : MarkerReport
+        The analysis.
+
+    Returns
+    -------
+    dict
+        ``late_downstroke``, ``early_upstroke``, ``late_upstroke``, ``early_downstroke`` ->
+        ``{"dV_x": +-1.0, "stroke_position": +-1.0, "downstroke": bool}`` (signs of the mean
+        oscillatory Delta V_x and of the tip arm about its mean).
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502.
+       Fig. 6.
+    """
     k, m = report.kinematics, report.moments
     t0, t1 = m.window
     dv = signals.bandpass_split(k.t, k.V_x, k.frequency_hz).oscillatory

@@ -37,8 +37,28 @@ KEYS = ("fps", "length_unit", "vertical", "cg_fraction", "max_gap_frames", "role
 
 @dataclass(frozen=True)
 class MarkerSetup:
-    """Frame rate [1/s], length unit, up axis, roles (role -> DLTdv point number), centre of mass
-    fraction, longest gap filled [frames]."""
+    """How to read a marker file: frame rate, length unit, up axis, marker roles.
+
+    Attributes
+    ----------
+    fps : float or None
+        Frame rate [frames/s] in [10, 1e6] (None: give it when reading).
+    length_unit : {"m", "cm", "mm"}
+        Unit of the file's coordinates; default mm.
+    vertical : {"+X", "-X", "+Y", "-Y", "+Z", "-Z"}
+        The lab axis pointing up; default +Z.
+    cg_fraction : float
+        Centre of mass between head (0) and abdomen tip (1) [-]; default 0.5.
+    max_gap_frames : int
+        Longest gap filled [frames], 0 to 100; default 5.
+    roles : dict
+        Role (head, tail, wing_base, trailing_edge, wing_tip) -> DLTdv point number.
+
+    Raises
+    ------
+    InputError
+        Naming the setting that is out of range, unknown or missing.
+    """
 
     fps: float | None = None
     length_unit: str = "mm"
@@ -88,7 +108,23 @@ class MarkerSetup:
 
 
 def read_setup(path) -> MarkerSetup:
-    """A roles TOML file (module docstring); InputError naming the file and key otherwise."""
+    """Read a roles TOML file (module docstring).
+
+    Parameters
+    ----------
+    path : path-like
+        The TOML file (keys: the :class:`MarkerSetup` fields).
+
+    Returns
+    -------
+    MarkerSetup
+        The setup.
+
+    Raises
+    ------
+    InputError
+        Naming the file and key if it does not exist, is not TOML, or a setting is invalid.
+    """
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))

@@ -26,9 +26,27 @@ ROLE_ORDER = ("head", "tail", "wing_base", "trailing_edge", "wing_tip")    # DLT
 
 @dataclass(frozen=True)
 class SyntheticMoth:
-    """``points`` (frames, 5, 3) [mm] with noise and NaN gaps; ``fps``; the truth per frame:
-    t [s], theta [rad], V_x [m/s], u, w [m/s], q [rad/s]; frequency [Hz], stroke amplitude [deg],
-    the model (a LoadModel of the trimmed flyer) and the disturbance [u, w, q, theta] (SI)."""
+    """A synthetic marker record with its truth.
+
+    Attributes
+    ----------
+    points : numpy.ndarray
+        (frames, 5, 3) marker points [mm] with noise and NaN gaps.
+    fps : float
+        Frame rate [frames/s].
+    truth : dict
+        Per frame: ``t`` [s], ``theta`` [rad], ``V_x``, ``u``, ``w`` [m/s], ``q`` [rad/s].
+    frequency_hz : float
+        Wingbeat frequency [Hz].
+    stroke_amplitude_deg : float
+        Stroke amplitude [deg].
+    model : LoadModel
+        Load model of the trimmed flyer.
+    disturbance : numpy.ndarray
+        (4,) [u, w, q, theta] [m/s, m/s, rad/s, rad].
+    noise_mm : float
+        Standard deviation of the marker noise [mm].
+    """
 
     points: np.ndarray
     fps: float
@@ -43,9 +61,40 @@ class SyntheticMoth:
 def synthetic_moth(flyer="hawkmoth_sun", loads: str = "unsteady", *, q0_deg_s: float = -150.0, theta0_deg: float = 0.0,
                    cycles: int = 6, fps: float = 2000.0, noise_mm: float = 0.05, gaps: int = 3, gap_frames: int = 3,
                    body_half_length: float = 0.0225, te_radius: float = 0.7, seed: int = 0) -> SyntheticMoth:
-    """The synthetic moth (module docstring) of a flyer name, trimmed with ``loads`` (its file's
-    trim method), after a disturbance q0 [deg/s] and theta0 [deg] (seed 001's cases are pitch-rate
-    disturbances), over ``cycles`` wingbeats filmed at ``fps``."""
+    """A synthetic moth filmed after a disturbance (module docstring).
+
+    Parameters
+    ----------
+    flyer : str
+        Flyer name; default ``hawkmoth_sun``.
+    loads : str
+        Load model name (trimmed with its file's trim method); default ``unsteady``.
+    q0_deg_s : float
+        Pitch-rate disturbance [deg/s] (seed 001's cases are pitch-rate disturbances).
+    theta0_deg : float
+        Pitch disturbance [deg].
+    cycles : int
+        Wingbeats filmed.
+    fps : float
+        Frame rate [frames/s].
+    noise_mm : float
+        Standard deviation of the marker noise [mm].
+    gaps : int
+        Number of gaps (NaN runs) put into the markers.
+    gap_frames : int
+        Length of each gap [frames].
+    body_half_length : float
+        Head (and tail) distance from the centre of mass [m].
+    te_radius : float
+        Radius of the trailing-edge marker as a fraction of the wing length [-].
+    seed : int
+        Random seed.
+
+    Returns
+    -------
+    SyntheticMoth
+        The record and its truth.
+    """
     model, d, ts, state = _simulated(flyer, loads, float(q0_deg_s), float(theta0_deg), int(cycles))
     f = model.flyer
     t = np.arange(int(math.floor(ts[-1] * fps)) + 1) / fps

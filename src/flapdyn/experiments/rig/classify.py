@@ -32,6 +32,30 @@ REQUIRED_COLUMNS = {"host_time_s", "gamma_deg"}
 
 @dataclass(frozen=True)
 class Classification:
+    """Class and growth rate of a rig response.
+
+    Attributes
+    ----------
+    label : str
+        One of ``CLASSES``: damped oscillation, monotonic damping, monotonic divergence, divergent
+        oscillation.
+    growth_rate : float
+        sigma of the fitted envelope [1/s].
+    frequency_hz : float or None
+        Slow oscillation frequency [Hz] (None when monotonic).
+    equilibrium : float
+        Fitted equilibrium c [deg].
+    residual : float
+        rms of the fit [deg].
+    sampling : dict
+        What the sampling rate can and cannot resolve (:func:`sampling_limits`).
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.5.
+    """
     label: str                  # one of CLASSES
     growth_rate: float          # sigma [1/s] of the envelope
     frequency_hz: float | None  # slow oscillation frequency (None when monotonic)
@@ -45,7 +69,23 @@ class Classification:
 
 
 def sampling_limits(rate_hz: float, wingbeat_hz: float | None = None, cutoff_hz: float = CUTOFF_HZ) -> dict:
-    """Nyquist frequency, the wingbeat's alias |f_w - k f_s| [Hz] and whether the low-pass removes it."""
+    """What a sampling rate resolves: Nyquist frequency, the wingbeat's alias, whether the low-pass removes it.
+
+    Parameters
+    ----------
+    rate_hz : float
+        Sampling rate [Hz].
+    wingbeat_hz : float, optional
+        Wingbeat frequency [Hz].
+    cutoff_hz : float
+        Low-pass cutoff of the slow band [Hz].
+
+    Returns
+    -------
+    dict
+        ``rate_hz``, ``nyquist_hz``, ``slow_band_hz``, ``rate_needed_for_wingbeat_hz`` [Hz], and with
+        a wingbeat ``wingbeat_alias_hz`` |f_w - k f_s| [Hz], ``wingbeat_removed``; ``note`` in words.
+    """
     nyquist = 0.5 * rate_hz
     out = {"rate_hz": rate_hz, "nyquist_hz": nyquist, "slow_band_hz": min(cutoff_hz, nyquist),
            "rate_needed_for_wingbeat_hz": None if wingbeat_hz is None else WAVEFORM_SAMPLES * wingbeat_hz}
@@ -79,8 +119,24 @@ def _uniform(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, floa
 
 
 def remove_wingbeat(y: np.ndarray, rate_hz: float, cutoff_hz: float = CUTOFF_HZ) -> np.ndarray:
-    """Zero-phase 4th-order Butterworth low-pass of uniform samples (nothing to do when the cutoff
-    is at or above the Nyquist frequency)."""
+    """Zero-phase 4th-order Butterworth low-pass of uniform samples.
+
+    Nothing is done when the cutoff is at or above the Nyquist frequency.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        Uniform samples (any unit).
+    rate_hz : float
+        Sampling rate [Hz].
+    cutoff_hz : float
+        Cutoff [Hz].
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered samples.
+    """
     from scipy.signal import butter, sosfiltfilt
 
     if cutoff_hz >= 0.45 * rate_hz:
@@ -117,7 +173,33 @@ def _starts(t, y):
 
 
 def classify_response(t, y, *, wingbeat_hz: float | None = None, cutoff_hz: float = CUTOFF_HZ) -> Classification:
-    """Class and growth rate of a response y [deg] sampled at times t [s] (any spacing)."""
+    """Class and growth rate of a response sampled at times t (any spacing).
+
+    The response is resampled uniformly, low-passed (:func:`remove_wingbeat`) and fitted by a
+    monotonic and an oscillatory exponential; the better one (by ``OSCILLATION_GAIN``, with at least
+    one period) decides.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s], increasing.
+    y : array_like
+        Response [deg] (at least 12 finite samples).
+    wingbeat_hz : float, optional
+        Wingbeat frequency [Hz], to report its aliasing.
+    cutoff_hz : float
+        Low-pass cutoff [Hz].
+
+    Returns
+    -------
+    Classification
+        Label, growth rate [1/s], frequency [Hz], equilibrium and residual [deg].
+
+    Raises
+    ------
+    InputError
+        With fewer than 12 finite samples or times that do not increase.
+    """
     grid, values, rate = _uniform(np.asarray(t, dtype=float), np.asarray(y, dtype=float))
     slow = remove_wingbeat(values, rate, cutoff_hz)
     s = grid - grid[0]
@@ -137,9 +219,30 @@ def classify_response(t, y, *, wingbeat_hz: float | None = None, cutoff_hz: floa
 
 
 def read_log(path: str | Path, signal: str = "theta") -> tuple[np.ndarray, np.ndarray]:
-    """Times [s] and angle [deg] of an acquisition log CSV (host_time_s, device_time_ms, gamma_deg,
-    theta_deg; device times used when every row has one and they only increase, host times otherwise;
-    a partial last line, as a kill leaves, is dropped). ``signal``: theta or gamma."""
+    """Times and angle of an acquisition log CSV (host_time_s, device_time_ms, gamma_deg, theta_deg).
+
+    Device times are used when every row has one and they only increase, host times otherwise; a
+    partial last line, as a kill leaves, is dropped.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The log.
+    signal : {"theta", "gamma"}
+        Which angle.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        Times [s].
+    y : numpy.ndarray
+        Angle [deg].
+
+    Raises
+    ------
+    InputError
+        For an unknown signal, a missing file, a wrong header or an empty column.
+    """
     if signal not in ("theta", "gamma"):
         raise InputError("signal", signal, "allowed: theta, gamma")
     path = Path(path)

@@ -28,7 +28,22 @@ FSYNC_INTERVAL_S = 1.0
 
 
 class RigLog:
-    """Writer of the log at ``path`` (refused if it exists, unless ``overwrite``)."""
+    """Writer of a rig acquisition log (CSV: host_time_s, device_time_ms, gamma_deg, theta_deg).
+
+    Parameters
+    ----------
+    path : path-like
+        Log file.
+    overwrite : bool
+        Overwrite an existing file (refused otherwise).
+    clock : callable
+        Host clock returning seconds [s]; default ``time.monotonic``.
+
+    Raises
+    ------
+    InputError
+        If the file exists and ``overwrite`` is False.
+    """
 
     def __init__(self, path, *, overwrite: bool = False, clock=time.monotonic):
         try:
@@ -69,7 +84,19 @@ class RigLog:
 
 @dataclass(frozen=True)
 class Recording:
-    """What a recording wrote: rows, rows with a pitch, seconds, the decoder's summary line."""
+    """What a recording wrote.
+
+    Attributes
+    ----------
+    rows : int
+        Rows written.
+    rows_with_pitch : int
+        Rows with a tracked pitch.
+    seconds : float
+        Duration [s].
+    decoder : str
+        The decoder's summary line.
+    """
     rows: int
     rows_with_pitch: int
     seconds: float
@@ -77,8 +104,28 @@ class Recording:
 
 
 def record(port, decoder, log: RigLog, seconds: float, pitch=None, stop=None) -> Recording:
-    """Read ``port`` for ``seconds`` [s] or until ``stop`` (a threading.Event) is set; a row per
-    sample ``decoder`` completes, with the newest theta of ``pitch`` (a tracker.PitchFeed, or None)."""
+    """Record the rig: a log row per sample the decoder completes, with the newest tracked pitch.
+
+    Parameters
+    ----------
+    port : serial.Serial
+        The open port (:func:`~flapdyn.experiments.rig.serial.open_port`).
+    decoder : ThesisDecoder or LinesDecoder
+        The stream decoder.
+    log : RigLog
+        The log written.
+    seconds : float
+        Duration [s].
+    pitch : PitchFeed, optional
+        Camera tracker giving theta [deg]; None: no pitch column values.
+    stop : threading.Event, optional
+        Stops the recording early when set.
+
+    Returns
+    -------
+    Recording
+        What was written.
+    """
     t0, now, with_pitch = time.monotonic(), 0.0, 0
     while now < seconds and not (stop is not None and stop.is_set()):
         chunk = read_chunk(port)

@@ -40,20 +40,63 @@ EXTRA = "install it: pip install 'flapdyn[rig]' (pyserial, opencv-python-headles
 
 @dataclass(frozen=True)
 class Sample:
-    """One reading: the ADC count, gamma [deg] and the device clock [ms] (None: thesis format)."""
+    """One reading of the rig's angle encoder.
+
+    Attributes
+    ----------
+    count : int
+        ADC count (0..1023).
+    gamma_deg : float
+        Pendulum angle gamma [deg].
+    device_time_ms : int or None
+        Device clock [ms] (None: thesis format, which has none).
+    """
     count: int
     gamma_deg: float
     device_time_ms: int | None = None
 
 
 def count_angle(count: int, offset_deg: float) -> float:
-    """gamma [deg] of an ADC count: count * 360/1024 - offset."""
+    """gamma of an ADC count: count * 360/1024 - offset.
+
+    Parameters
+    ----------
+    count : int
+        ADC count.
+    offset_deg : float
+        Offset [deg] (the thesis sketch's ThetaOffset).
+
+    Returns
+    -------
+    float
+        gamma [deg].
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.2 (data acquisition).
+    """
     return count * DEG_PER_COUNT - offset_deg
 
 
 class ThesisDecoder:
-    """Fixed-width decoder of the thesis stream; ``feed(bytes)`` returns the samples completed.
-    ``discarded_bytes`` counts what could not be decoded."""
+    """Fixed-width decoder of the thesis sketch's serial stream.
+
+    ``feed(bytes)`` returns the samples completed; ``discarded_bytes`` counts what could not be
+    decoded.
+
+    Parameters
+    ----------
+    offset_deg : float
+        Angle offset [deg] (:func:`count_angle`).
+
+    References
+    ----------
+    .. [1] Kiani, M. (2018). Experimental demonstration of the vibrational stability phenomenon in
+       bio-inspired flight. M.S. thesis, University of California, Irvine.
+       Sec. 4.2.
+    """
 
     def __init__(self, offset_deg: float = THESIS_OFFSET_DEG):
         self.offset_deg = offset_deg
@@ -119,9 +162,16 @@ class ThesisDecoder:
 
 
 class LinesDecoder:
-    """Decoder of the flapdyn_rig firmware's lines; ``feed(bytes)`` returns the samples completed;
-    ``rejected_lines`` counts lines that failed (partial, checksum, range), ``resets`` the boot
-    banners seen."""
+    """Decoder of the flapdyn_rig firmware's lines.
+
+    ``feed(bytes)`` returns the samples completed; ``rejected_lines`` counts lines that failed
+    (partial, checksum, range), ``resets`` the boot banners seen.
+
+    Parameters
+    ----------
+    offset_deg : float
+        Angle offset [deg] (:func:`count_angle`).
+    """
 
     def __init__(self, offset_deg: float = THESIS_OFFSET_DEG):
         self.offset_deg = offset_deg
@@ -156,7 +206,25 @@ class LinesDecoder:
 
 
 def decoder(fmt: str, offset_deg: float = THESIS_OFFSET_DEG):
-    """The decoder of stream format ``fmt`` ('thesis' or 'lines')."""
+    """The decoder of a stream format.
+
+    Parameters
+    ----------
+    fmt : {"thesis", "lines"}
+        The thesis sketch's stream, or the flapdyn_rig firmware's lines.
+    offset_deg : float
+        Angle offset [deg].
+
+    Returns
+    -------
+    ThesisDecoder or LinesDecoder
+        The decoder.
+
+    Raises
+    ------
+    InputError
+        For an unknown format.
+    """
     kinds = {"thesis": ThesisDecoder, "lines": LinesDecoder}
     if fmt not in kinds:
         raise InputError("format", fmt, "allowed: thesis (the thesis sketch) or lines (firmware/flapdyn_rig)")
@@ -164,7 +232,28 @@ def decoder(fmt: str, offset_deg: float = THESIS_OFFSET_DEG):
 
 
 def open_port(port: str, baud: int = BAUD, timeout_s: float = 0.02):
-    """The serial port (pyserial, exclusive; opening asserts DTR, which resets an Uno)."""
+    """Open the serial port (pyserial, exclusive; opening asserts DTR, which resets an Uno).
+
+    Parameters
+    ----------
+    port : str
+        Device path (e.g. /dev/ttyACM0).
+    baud : int
+        Baud rate [bit/s].
+    timeout_s : float
+        Read timeout [s].
+
+    Returns
+    -------
+    serial.Serial
+        The open port.
+
+    Raises
+    ------
+    InputError
+        Without the ``rig`` extra (pyserial), for a path that is not a character device, or one
+        that cannot be opened.
+    """
     try:
         import serial
     except ImportError:
@@ -180,5 +269,16 @@ def open_port(port: str, baud: int = BAUD, timeout_s: float = 0.02):
 
 
 def read_chunk(port) -> bytes:
-    """The bytes waiting on ``port`` (at least one, or none after its timeout)."""
+    """The bytes waiting on a port (at least one, or none after its timeout).
+
+    Parameters
+    ----------
+    port : serial.Serial
+        An open port.
+
+    Returns
+    -------
+    bytes
+        What was read.
+    """
     return port.read(port.in_waiting or 1)

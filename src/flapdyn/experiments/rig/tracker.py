@@ -28,7 +28,22 @@ from flapdyn.experiments.rig.serial import EXTRA
 
 @dataclass(frozen=True)
 class Colour:
-    """An HSV box: (low, high) hue 0..179 (low > high wraps through 0), saturation, value 0..255."""
+    """An HSV box for a marker colour (OpenCV HSV ranges).
+
+    Attributes
+    ----------
+    hue : tuple of int
+        (low, high) hue 0..179; low > high wraps through 0.
+    saturation : tuple of int
+        (low, high) 0..255.
+    value : tuple of int
+        (low, high) 0..255.
+
+    Raises
+    ------
+    InputError
+        For a bound out of range, or low > high in saturation or value.
+    """
     hue: tuple[int, int]
     saturation: tuple[int, int] = (100, 255)
     value: tuple[int, int] = (100, 255)
@@ -57,8 +72,24 @@ GREEN = Colour(hue=(50, 80), saturation=(40, 255), value=(50, 255))   # the thes
 
 @dataclass(frozen=True)
 class TrackerConfig:
-    """Which colour marks the nose and the tail, the smallest marker area [px^2] and whether the
-    image is mirrored (nose on the left)."""
+    """Which colour marks the nose and the tail, the smallest marker area, and the image orientation.
+
+    Attributes
+    ----------
+    nose : Colour
+        Nose marker colour; default red.
+    tail : Colour
+        Tail marker colour; default green.
+    min_area_px : float
+        Smallest marker area [px^2], > 0.
+    mirrored : bool
+        Whether the image is mirrored (nose on the left).
+
+    Raises
+    ------
+    InputError
+        If ``min_area_px`` is not > 0.
+    """
     nose: Colour = RED
     tail: Colour = GREEN
     min_area_px: float = 20.0
@@ -73,14 +104,33 @@ class TrackerConfig:
 
 @dataclass(frozen=True)
 class Pose:
-    """Marker centroids (x, y) [px] (None: not found) and theta [deg] (NaN if a marker is missing)."""
+    """Marker centroids and pitch found in one frame.
+
+    Attributes
+    ----------
+    nose_px, tail_px : tuple of float or None
+        Centroids (x, y) [px] (None: not found).
+    theta_deg : float
+        Body pitch theta [deg] (NaN if a marker is missing).
+    """
     nose_px: tuple[float, float] | None
     tail_px: tuple[float, float] | None
     theta_deg: float
 
 
 def cv2_module():
-    """OpenCV, or the one-line message naming the extra."""
+    """OpenCV (the ``rig`` extra), imported on first use.
+
+    Returns
+    -------
+    module
+        ``cv2``.
+
+    Raises
+    ------
+    InputError
+        With a one-line message naming the extra when OpenCV is not installed.
+    """
     try:
         import cv2
     except ImportError:
@@ -89,13 +139,41 @@ def cv2_module():
 
 
 def pitch_deg(nose: tuple[float, float], tail: tuple[float, float], mirrored: bool = False) -> float:
-    """theta [deg] from the image positions [px] of the nose and tail markers (image y down)."""
+    """Body pitch from the image positions of the nose and tail markers (image y down).
+
+    Parameters
+    ----------
+    nose, tail : tuple of float
+        Marker positions (x, y) [px].
+    mirrored : bool
+        Whether the image is mirrored (nose on the left).
+
+    Returns
+    -------
+    float
+        theta [deg], nose up positive.
+    """
     dx = nose[0] - tail[0]
     return math.degrees(math.atan2(tail[1] - nose[1], -dx if mirrored else dx))
 
 
 def centroid(hsv, colour: Colour, min_area_px: float) -> tuple[float, float] | None:
-    """The centroid [px] of the largest contour inside ``colour`` (None: none of min_area_px)."""
+    """The centroid of the largest contour inside a colour box.
+
+    Parameters
+    ----------
+    hsv : numpy.ndarray
+        HSV image (OpenCV ranges).
+    colour : Colour
+        The marker colour.
+    min_area_px : float
+        Smallest contour area [px^2].
+
+    Returns
+    -------
+    tuple of float or None
+        (x, y) [px]; None when no contour reaches ``min_area_px``.
+    """
     cv2 = cv2_module()
     mask = None
     for low, high in colour.boxes():
@@ -109,7 +187,20 @@ def centroid(hsv, colour: Colour, min_area_px: float) -> tuple[float, float] | N
 
 
 def track_frame(frame_bgr, config: TrackerConfig = TrackerConfig()) -> Pose:
-    """The markers and theta in one BGR frame."""
+    """The markers and theta in one BGR frame.
+
+    Parameters
+    ----------
+    frame_bgr : numpy.ndarray
+        OpenCV BGR image.
+    config : TrackerConfig
+        Marker colours and area.
+
+    Returns
+    -------
+    Pose
+        Centroids [px] and theta [deg].
+    """
     cv2 = cv2_module()
     hsv = cv2.cvtColor(frame_bgr, cv2.COLOR_BGR2HSV)
     nose = centroid(hsv, config.nose, config.min_area_px)
@@ -119,7 +210,25 @@ def track_frame(frame_bgr, config: TrackerConfig = TrackerConfig()) -> Pose:
 
 
 def open_capture(camera: int | None = None, video: str | None = None):
-    """cv2.VideoCapture of camera index ``camera`` or of the file ``video``."""
+    """cv2.VideoCapture of a camera index or of a video file.
+
+    Parameters
+    ----------
+    camera : int, optional
+        Camera index >= 0 (used when ``video`` is None).
+    video : str, optional
+        Video file path.
+
+    Returns
+    -------
+    cv2.VideoCapture
+        The open capture.
+
+    Raises
+    ------
+    InputError
+        For a negative camera index, or a source OpenCV cannot open (or without the rig extra).
+    """
     cv2 = cv2_module()
     if video is None and not (isinstance(camera, int) and camera >= 0):
         raise InputError("camera", camera, "a camera number >= 0")      # OpenCV crashes on -1
@@ -138,9 +247,20 @@ def open_capture(camera: int | None = None, video: str | None = None):
 
 
 class PitchFeed:
-    """Frames tracked in a background thread; ``latest()`` is the newest frame's theta [deg]
-    (None before the first frame, after the source ended, or with a marker missing). A video
-    file is replayed at ``pace_fps`` from entering the feed on, as if it were a live camera."""
+    """Frames tracked in a background thread; :meth:`latest` is the newest frame's theta.
+
+    A video file is replayed at ``pace_fps`` from entering the feed on, as if it were a live
+    camera. Use as a context manager.
+
+    Parameters
+    ----------
+    capture : cv2.VideoCapture
+        The frame source (:func:`open_capture`).
+    config : TrackerConfig
+        Marker colours and area.
+    pace_fps : float, optional
+        Replay rate [frames/s] of a video file; None: as fast as frames come.
+    """
 
     def __init__(self, capture, config: TrackerConfig = TrackerConfig(), pace_fps: float | None = None):
         self.capture, self.config, self.pace_fps = capture, config, pace_fps
@@ -150,6 +270,9 @@ class PitchFeed:
         self._thread = threading.Thread(target=self._loop, daemon=True)
 
     def latest(self) -> float | None:
+        """The newest frame's theta [deg], or None (before the first frame, after the source ended, or
+        with a marker missing).
+        """
         return self._theta
 
     def __enter__(self) -> PitchFeed:

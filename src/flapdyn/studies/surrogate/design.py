@@ -31,20 +31,69 @@ LIMITS = {"u": 5.0, "w": 5.0, "q": 1.0}          # |p| above these is no perturb
 
 
 def reference_speed(flyer) -> float:
-    """U_ref = 2 Phi_pp f R [m/s] (seed 002 eq. 2): the mean wingtip speed of the stroke."""
+    """U_ref = 2 Phi_pp f R, the mean wingtip speed of the stroke (seed 002 eq. 2).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer (Phi_pp = twice the stroke amplitude [rad], f [Hz], R [m]).
+
+    Returns
+    -------
+    float
+        U_ref [m/s].
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Eq. 2.
+    """
     k = flyer.kinematics
     return 4.0 * k.stroke.amplitude * k.frequency * flyer.wing.length
 
 
 def reference_chord(flyer) -> float:
-    """C_m [m]: the mean chord (seed 002 Table 1)."""
+    """C_m, the mean chord (seed 002 Table 1).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+
+    Returns
+    -------
+    float
+        C_m [m].
+    """
     return flyer.wing.mean_chord
 
 
 @dataclass(frozen=True)
 class PerturbationDesign:
-    """The dimensionless values of each axis (without the reference run, which every design
-    has). ``runs()`` lists (axis index or -1, p) in run order: the reference run first."""
+    """The dimensionless perturbations of a surrogate fit, per axis (seed 002 Sec. 2.5).
+
+    Every design also has the reference run (p = 0), which is not listed. ``runs()`` lists
+    (axis index or -1, p) in run order: the reference run first.
+
+    Attributes
+    ----------
+    u, w : tuple of float
+        Values of du / U_ref and dw / U_ref [-]: at least two different, nonzero, |p| <= 5.
+    q : tuple of float
+        Values of dq C_m / U_ref [-]: at least two different, nonzero, |p| <= 1.
+
+    Raises
+    ------
+    InputError
+        If an axis has fewer than two different values or a value is zero, not finite or too large.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 2.5.
+    """
 
     u: tuple[float, ...]
     w: tuple[float, ...]
@@ -63,16 +112,45 @@ class PerturbationDesign:
 
     @classmethod
     def symmetric(cls, magnitudes: dict) -> "PerturbationDesign":
-        """+- each magnitude on each axis."""
+        """A design with +- each magnitude on each axis.
+
+        Parameters
+        ----------
+        magnitudes : dict
+            Axis (``u``, ``w``, ``q``) -> magnitudes [-].
+
+        Returns
+        -------
+        PerturbationDesign
+            The design.
+        """
         return cls(**{a: tuple(s * m for m in magnitudes[a] for s in (-1.0, 1.0)) for a in AXES})
 
     @classmethod
     def preset(cls, name: str) -> "PerturbationDesign":
+        """A named design: ``seed`` (seed 002's ranges) or ``narrow`` (|p| <= 0.025, q <= 0.005).
+
+        Parameters
+        ----------
+        name : {"seed", "narrow"}
+            Preset name.
+
+        Returns
+        -------
+        PerturbationDesign
+            The design.
+
+        Raises
+        ------
+        InputError
+            For an unknown name.
+        """
         if name not in PRESETS:
             raise InputError("--design", name, f"allowed: {', '.join(PRESETS)}")
         return cls.symmetric(PRESETS[name])
 
     def runs(self) -> list[tuple[int, float]]:
+        """(axis index or -1, p) of every run, the reference run (-1, 0) first."""
         return [(-1, 0.0)] + [(j, float(v)) for j, a in enumerate(AXES) for v in getattr(self, a)]
 
     def dimensionless(self) -> np.ndarray:
@@ -84,11 +162,23 @@ class PerturbationDesign:
         return out
 
     def perturbations(self, flyer) -> np.ndarray:
-        """(R, 3) body perturbations [m/s, m/s, rad/s] for the flyer."""
+        """Body perturbations of every run for a flyer.
+
+        Parameters
+        ----------
+        flyer : Flyer
+            The flyer (its U_ref and C_m).
+
+        Returns
+        -------
+        numpy.ndarray
+            (R, 3) [m/s, m/s, rad/s], the reference run first.
+        """
         U, c = reference_speed(flyer), reference_chord(flyer)
         return self.dimensionless() * np.array([U, U, U / c])
 
     def describe(self) -> dict:
+        """The values per axis as lists (JSON)."""
         return {a: list(getattr(self, a)) for a in AXES}
 
     @property
@@ -98,8 +188,23 @@ class PerturbationDesign:
 
 
 def design_from_dimensionless(p: np.ndarray) -> PerturbationDesign:
-    """The design of a set of dimensionless runs (R, 3) (a table source's runs): one reference run
-    with p = 0 and every other run along one axis; InputError otherwise."""
+    """The design of a set of dimensionless runs (a table source's runs).
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        (R, 3) dimensionless perturbations [-].
+
+    Returns
+    -------
+    PerturbationDesign
+        The design.
+
+    Raises
+    ------
+    InputError
+        Unless there is exactly one reference run with p = 0 and every other run perturbs one axis.
+    """
     p = np.asarray(p, dtype=float)
     zero = np.all(p == 0, axis=1)
     if zero.sum() != 1:

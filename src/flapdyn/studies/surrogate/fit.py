@@ -16,7 +16,29 @@ SOURCES = ("quasi-steady", "unsteady", "table", "uvlm")
 
 
 def make_source(spec: str, flyer, model=None, reference=None):
-    """The force source ``spec`` names: quasi-steady, unsteady, table:PATH or uvlm[:OPTIONS]."""
+    """The force source a specification names.
+
+    Parameters
+    ----------
+    spec : str
+        ``quasi-steady``, ``unsteady``, ``table:PATH`` or ``uvlm[:OPTIONS]``.
+    flyer : Flyer
+        The flyer the source runs.
+    model : LoadModel, optional
+        A load model of the flyer to reuse when it is the one ``spec`` names.
+    reference : array_like, optional
+        Reference (trim) state chi_ref (4,) [m/s, m/s, rad/s, rad]; default hover (0).
+
+    Returns
+    -------
+    object
+        A force source (studies/surrogate/sources.py, table.py, uvlm.py).
+
+    Raises
+    ------
+    InputError
+        For an unknown kind, a ``table`` without a path, or an argument to a source that takes none.
+    """
     kind, _, argument = str(spec).partition(":")
     if kind in ("quasi-steady", "unsteady"):
         from flapdyn.aero.registry import load_model
@@ -44,9 +66,52 @@ def fit_surrogate(source, design: PerturbationDesign | None = None, *, harmonics
                   samples: int = 200, runs_dir=None, farm: bool | None = None, scheduler=None,
                   workers: int | None = None, progress: bool = False, flyer_values: dict | None = None,
                   trim: dict | None = None):
-    """(Surrogate, notes) of ``source`` over ``design`` (default: a table source's own runs, else
-    the narrow design). ``flyer_values``: the flyer's flat dotted file values (a surrogate file
-    keeps them, so commands can rebuild the flyer); ``trim``: how the flyer was trimmed."""
+    """A surrogate fit end to end: the design's runs by a force source, then the identification.
+
+    Parameters
+    ----------
+    source : object
+        A force source (:func:`make_source`); its flyer and reference state are used.
+    design : PerturbationDesign, optional
+        Default: a table source's own runs, else the ``narrow`` preset.
+    harmonics : int
+        Fourier order h of every coefficient (10 in seed 002).
+    samples : int
+        Samples per wingbeat of each run's final-cycle history.
+    runs_dir : path-like, optional
+        Folder that keeps each run, so a fit can resume.
+    farm : bool, optional
+        One dask task per run (default: only for sources that say they are slow).
+    scheduler : str, optional
+        Dask scheduler address for the farmed runs (default a LocalCluster, or DASK_SCHEDULER_ADDRESS).
+    workers : int, optional
+        Number of local dask workers.
+    progress : bool
+        Show a progress bar.
+    flyer_values : dict, optional
+        The flyer's flat dotted file values (a surrogate file keeps them, so commands can rebuild
+        the flyer).
+    trim : dict, optional
+        How the flyer was trimmed (recorded in the attributes).
+
+    Returns
+    -------
+    surrogate : Surrogate
+        The identified surrogate, with its provenance and residual summary in ``attrs``.
+    notes : list of str
+        Notes from the runs.
+
+    Raises
+    ------
+    InputError
+        As :func:`~flapdyn.studies.surrogate.identify.identify` and the source.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Secs 2.3-2.5, eqs 5-6.
+    """
     flyer = source.flyer
     if design is None:
         held = getattr(source, "perturbations", None)
@@ -71,9 +136,21 @@ def fit_surrogate(source, design: PerturbationDesign | None = None, *, harmonics
 
 
 def fitted_flyer_values(values: dict) -> dict:
-    """The flat dotted flyer-file values a surrogate file keeps (JSON-safe): the fields marked
-    unknown where they do not matter are dropped (the same as absent), the load model too (the
-    surrogate is the model of whoever reads it back)."""
+    """The flat dotted flyer-file values a surrogate file keeps (JSON-safe).
+
+    Fields marked unknown where they do not matter are dropped (the same as absent), the load model
+    too (the surrogate is the model of whoever reads it back).
+
+    Parameters
+    ----------
+    values : dict
+        Flat dotted flyer-file values.
+
+    Returns
+    -------
+    dict
+        The values to keep.
+    """
     from flapdyn.models.flyer_schema import Unknown
 
     out = {}
@@ -90,10 +167,25 @@ DERIVATIVE_UNITS = ("rows X/m, Z/m, M/I_y; columns u, w [per m/s], q [per rad/s]
 
 
 def compare_derivatives(s, source) -> dict:
-    """The surrogate's cycle-averaged derivatives (complex step, studies/derivatives.py) against
-    its source's load model at the same flyer and state: {} for sources that are not flapdyn load
-    models. Relative differences of entries that vanish at the source (below 1e-6 of the largest
-    entry of their row: the symmetry zeros of hover) are None."""
+    """The surrogate's cycle-averaged derivatives against its source's load model.
+
+    Both by complex step (studies/derivatives.py) at the same flyer and state. Relative
+    differences of entries that vanish at the source (below 1e-6 of the largest entry of their
+    row: the symmetry zeros of hover) are None.
+
+    Parameters
+    ----------
+    s : Surrogate
+        The surrogate.
+    source : object
+        The force source it was fitted to.
+
+    Returns
+    -------
+    dict
+        ``{"entries": ..., "units": ...}`` per derivative (dimensional, SI units as named); {} for
+        sources that are not flapdyn load models.
+    """
     from flapdyn.aero.surrogate import SurrogateModel
     from flapdyn.studies.derivatives import NAMES, complex_step_derivatives
     from flapdyn.studies.surrogate.sources import LoadModelSource

@@ -31,7 +31,15 @@ FEATHERING_ZERO_DEG = 90.0          # flapdyn's pitch angle of the seed's zero f
 
 @dataclass(frozen=True)
 class HindwingSurrogates:
-    """The two surrogate models (flyer name -> SurrogateModel) and the comparison (a dict)."""
+    """The two seed-002 surrogate models and their comparison.
+
+    Attributes
+    ----------
+    models : dict
+        Flyer name (agrius_full, agrius_forewing) -> SurrogateModel.
+    comparison : dict
+        The comparison of the two (module docstring).
+    """
 
     models: dict
     comparison: dict
@@ -69,8 +77,38 @@ def _power(model) -> dict:
 
 def hindwing_surrogates(source: str = "unsteady", *, trim_model: str | None = None, design: str = "seed",
                         runs_dir=None, progress: bool = False) -> HindwingSurrogates:
-    """Trim, fit and compare the two seed-002 flyers (module docstring). ``trim_model``: the
-    load model of the kinematic trim (default the source's; uvlm: unsteady)."""
+    """Trim, fit and compare the two seed-002 flyers, full-winged and forewing-only (module docstring).
+
+    Parameters
+    ----------
+    source : str
+        Force source (:func:`~flapdyn.studies.surrogate.fit.make_source`); default ``unsteady``.
+    trim_model : str, optional
+        Load model of the kinematic trim; default the source's (for uvlm: unsteady).
+    design : {"seed", "narrow"}
+        Perturbation design preset.
+    runs_dir : path-like, optional
+        Folder that keeps each run, so the fits can resume.
+    progress : bool
+        Show progress bars.
+
+    Returns
+    -------
+    HindwingSurrogates
+        The models and the comparison.
+
+    Raises
+    ------
+    NumericalFailure
+        If the kinematic trim of a flyer fails.
+    InputError
+        For an unknown source or design.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+    """
     kind = source.partition(":")[0]
     trim_model = trim_model or {"quasi-steady": "quasi_steady"}.get(kind, "unsteady")
     models, trims, measured, power, flyers = {}, {}, {}, {}, {}

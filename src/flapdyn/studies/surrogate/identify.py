@@ -28,7 +28,20 @@ HARMONICS = 10          # seed 002: "the tenth-order Fourier series (h = 10) was
 
 
 def fourier_basis(phase, harmonics: int) -> np.ndarray:
-    """(n, 2h + 1): 1, cos(2 pi k phase), sin(2 pi k phase) for k = 1..h."""
+    """Fourier design matrix: 1, cos(2 pi k phase), sin(2 pi k phase) for k = 1..h.
+
+    Parameters
+    ----------
+    phase : array_like
+        (n,) phases t / T [-].
+    harmonics : int
+        Order h.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, 2h + 1), columns [1, cos 1..h, sin 1..h].
+    """
     phase = np.asarray(phase, dtype=float)
     k = np.arange(1, harmonics + 1)
     angle = 2.0 * np.pi * phase[:, None] * k
@@ -36,7 +49,20 @@ def fourier_basis(phase, harmonics: int) -> np.ndarray:
 
 
 def to_parts(flat: np.ndarray, harmonics: int) -> np.ndarray:
-    """(..., 2h + 1) [a0, a1..ah, b1..bh] -> (..., h + 1, 2) (cos, sin parts; b0 = 0)."""
+    """Flat Fourier coefficients [a0, a1..ah, b1..bh] as (cos, sin) parts.
+
+    Parameters
+    ----------
+    flat : numpy.ndarray
+        (..., 2h + 1) coefficients.
+    harmonics : int
+        Order h.
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., h + 1, 2): cos and sin parts of harmonics 0..h (b0 = 0).
+    """
     out = np.zeros(flat.shape[:-1] + (harmonics + 1, 2))
     out[..., :, 0] = flat[..., :harmonics + 1]
     out[..., 1:, 1] = flat[..., harmonics + 1:]
@@ -44,16 +70,51 @@ def to_parts(flat: np.ndarray, harmonics: int) -> np.ndarray:
 
 
 def least_squares(A, B) -> np.ndarray:
-    """argmin ||A x - B|| for a full-rank A (n, k), B (n, ...) by QR (numpy's lstsq, an SVD with
-    threaded BLAS, stalled at 0.2 s on these small problems)."""
+    """argmin ||A x - B|| for a full-rank A by QR.
+
+    numpy's lstsq (an SVD with threaded BLAS) stalled at 0.2 s on these small problems.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        (n, k) full-rank matrix.
+    B : numpy.ndarray
+        (n, ...) right-hand sides.
+
+    Returns
+    -------
+    numpy.ndarray
+        (k, ...) solution.
+    """
     Q, R = np.linalg.qr(A)
     return np.linalg.solve(R, Q.T @ B)
 
 
 def fourier_fit(phase, values, harmonics: int = HARMONICS) -> tuple[np.ndarray, np.ndarray]:
-    """Least-squares Fourier coefficients of ``values`` (..., n) at ``phase`` (n,) -> (parts
-    (..., h + 1, 2), truncation energy (...,)): the residual's energy over the energy of the
-    values' oscillating part (0 for a series of order <= h; NaN for a constant history)."""
+    """Least-squares Fourier coefficients of histories sampled at phases.
+
+    Parameters
+    ----------
+    phase : array_like
+        (n,) phases t / T [-].
+    values : array_like
+        (..., n) histories (any unit).
+    harmonics : int
+        Order h; n must be at least 2h + 2.
+
+    Returns
+    -------
+    parts : numpy.ndarray
+        (..., h + 1, 2) cos and sin parts, in the unit of ``values``.
+    truncation : numpy.ndarray
+        (...,) the residual's energy over the energy of the values' oscillating part [-] (0 for a
+        series of order <= h; NaN for a constant history).
+
+    Raises
+    ------
+    InputError
+        If there are fewer than 2h + 2 samples.
+    """
     values = np.asarray(values, dtype=float)
     n = len(phase)
     if n < 2 * harmonics + 2:
@@ -71,9 +132,39 @@ def fourier_fit(phase, values, harmonics: int = HARMONICS) -> tuple[np.ndarray, 
 
 def identify(histories: ForceHistories, flyer, harmonics: int = HARMONICS, *, reference=None,
              attrs: dict | None = None, flyer_values: dict | None = None) -> Surrogate:
-    """The surrogate of the runs in ``histories`` (the reference run at p = 0 and runs along one
-    axis at a time) for ``flyer`` (its U_ref, C_m, period, hinge offset and wing motion), about
-    the reference state ``reference`` (4,) (default hover, 0)."""
+    """The seed-002 surrogate (eqs 5-6) of a force source's runs (module docstring).
+
+    Parameters
+    ----------
+    histories : ForceHistories
+        The runs: the reference run at p = 0 and runs along one axis at a time.
+    flyer : Flyer
+        The flyer run (its U_ref, C_m, period, hinge offset and wing motion).
+    harmonics : int
+        Fourier order h (10 in seed 002).
+    reference : array_like, optional
+        Reference state chi_ref (4,) [m/s, m/s, rad/s, rad]; default hover (0).
+    attrs : dict, optional
+        Provenance to keep in the surrogate.
+    flyer_values : dict, optional
+        The flyer's flat dotted file values to keep.
+
+    Returns
+    -------
+    Surrogate
+        The identified surrogate.
+
+    Raises
+    ------
+    InputError
+        If the runs are not one reference run plus single-axis runs, or have too few samples.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Eqs 5-6, Sec. 2.5.
+    """
     U, c = reference_speed(flyer), reference_chord(flyer)
     scales = np.array([U, U, U / c])
     p = histories.perturbations / scales
@@ -131,7 +222,19 @@ def _runs_dataset(histories: ForceHistories, p, design: PerturbationDesign, trun
 
 
 def residual_summary(s: Surrogate) -> dict:
-    """The worst residual and truncation energy per output, and the identified ranges."""
+    """The worst residual and truncation energy per output, and the identified ranges.
+
+    Parameters
+    ----------
+    s : Surrogate
+        A surrogate with its runs.
+
+    Returns
+    -------
+    dict
+        Per output (X, Z, M) the worst relative rms residual and truncation energy [-], and the
+        identified range of each axis [-].
+    """
     r = s.runs
     out = {"identified_range": {a: [float(v) for v in s.ranges[j]] for j, a in enumerate(AXES)}}
     if r is not None:

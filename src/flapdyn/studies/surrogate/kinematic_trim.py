@@ -34,9 +34,35 @@ SEED_TABLE_2 = {"agrius_full": {"frequency_hz": 44.00, "feathering_deg": 11.86},
 
 @dataclass(frozen=True)
 class KinematicTrim:
-    """The trimmed flyer and model, the solved values (feathering centre [deg], frequency [Hz],
-    hinge offset [m]), where they started, the residual of the three balances after the trim
-    (forward force / W, (W - up) / W, M / (W R)) re-evaluated by the model, and success."""
+    """Outcome of seed 002's kinematic trim (Table 2).
+
+    Attributes
+    ----------
+    flyer : Flyer
+        The trimmed flyer.
+    model : LoadModel
+        Its load model.
+    feathering_deg : float
+        Solved feathering centre [deg] (sets mean F_X).
+    frequency_hz : float
+        Solved flapping frequency [Hz] (sets mean F_Z).
+    hinge_offset_m : float
+        Solved hinge offset x_h [m] (the CoM shift that sets mean T_Y).
+    initial : dict
+        The values before the trim.
+    residual : tuple of float
+        (forward force / W, (W - up) / W, M / (W R)) [-] after the trim, re-evaluated by the model.
+    success : bool
+        Whether the three balances hold.
+    reason : str
+        Why not, in plain words ("" on success).
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 2.3, Table 2.
+    """
 
     flyer: object
     model: object
@@ -55,8 +81,24 @@ class KinematicTrim:
 
 
 def feathering_centre(flyer) -> float:
-    """The feathering centre [rad]: the Fourier pitch law's mean, or for the piecewise law the
-    mean of alpha_d and pi - alpha_u (the chord angle at mid-downstroke and mid-upstroke)."""
+    """The feathering centre of a flyer's pitch law.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+
+    Returns
+    -------
+    float
+        The Fourier pitch law's mean, or for the piecewise law the mean of alpha_d and pi - alpha_u
+        (the chord angle at mid-downstroke and mid-upstroke) [rad].
+
+    Raises
+    ------
+    InputError
+        For another pitch law.
+    """
     pitch = flyer.kinematics.pitch
     if hasattr(pitch, "mean"):
         return pitch.mean
@@ -67,7 +109,25 @@ def feathering_centre(flyer) -> float:
 
 
 def with_feathering(flyer, centre: float):
-    """The flyer with its feathering centre at ``centre`` [rad] (the pitch law's shape kept)."""
+    """The flyer with its feathering centre moved, the pitch law's shape kept.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer.
+    centre : float
+        New feathering centre [rad].
+
+    Returns
+    -------
+    Flyer
+        The new flyer.
+
+    Raises
+    ------
+    InputError
+        For a pitch law other than Fourier or piecewise.
+    """
     k = flyer.kinematics
     pitch = k.pitch
     turn = centre - feathering_centre(flyer)
@@ -79,7 +139,32 @@ def with_feathering(flyer, centre: float):
 
 
 def kinematic_trim(subject) -> KinematicTrim:
-    """Seed 002's trim of a hovering flyer (module docstring) with its load model (or a model's)."""
+    """Seed 002's trim of a hovering flyer (module docstring) with its load model.
+
+    Mean F_X by the feathering centre, mean F_Z by the frequency, mean T_Y by the centre of mass
+    (the hinge offset).
+
+    Parameters
+    ----------
+    subject : LoadModel or Flyer
+        A load model, or a flyer (its file's model).
+
+    Returns
+    -------
+    KinematicTrim
+        The trimmed flyer and model, the solved values and the residual.
+
+    Raises
+    ------
+    InputError
+        For forward flight or a pitch law other than Fourier or piecewise.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 2.3, Table 2.
+    """
     model = as_load_model(subject)
     flyer = model.flyer
     if not flyer.flight.hover:
@@ -112,9 +197,23 @@ def kinematic_trim(subject) -> KinematicTrim:
 
 
 def trimmed_file_values(values: dict, kt: KinematicTrim) -> dict:
-    """Flat dotted flyer-file values with the kinematic trim written in (the file of the trimmed
-    flyer): frequency, hinge offset and the pitch law's centre (Fourier: its mean; piecewise: both
-    angles of attack)."""
+    """Flat dotted flyer-file values with the kinematic trim written in.
+
+    Frequency, hinge offset and the pitch law's centre (Fourier: its mean; piecewise: both angles
+    of attack).
+
+    Parameters
+    ----------
+    values : dict
+        Flat dotted flyer-file values.
+    kt : KinematicTrim
+        The trim.
+
+    Returns
+    -------
+    dict
+        The values of the trimmed flyer's file.
+    """
     pitch = kt.flyer.kinematics.pitch
     out = {**values, "kinematics.frequency": kt.frequency_hz, "body.hinge_offset": kt.hinge_offset_m}
     if hasattr(pitch, "mean"):

@@ -22,8 +22,39 @@ from flapdyn.studies.surrogate.sources import ForceHistories, check_perturbation
 
 def run_design(source, perturbations, samples: int = 200, *, runs_dir=None, farm: bool | None = None,
                scheduler=None, workers: int | None = None, progress: bool = False) -> tuple[ForceHistories, list]:
-    """(histories of every run in order, notes). ``runs_dir``: keep each run there and resume
-    from it; ``farm``: one dask task per run (default: only for sources that say they are slow)."""
+    """Run every perturbation of a design by a force source, resumably.
+
+    Parameters
+    ----------
+    source : ForceSource
+        The force source.
+    perturbations : array_like
+        (R, 3) body perturbations (du, dw, dq) [m/s, m/s, rad/s].
+    samples : int
+        Samples per wingbeat of each run's final cycle.
+    runs_dir : path-like, optional
+        Keep each run there and resume from it (runs made with other settings are redone).
+    farm : bool, optional
+        One dask task per run (default: only for sources that say they are slow).
+    scheduler : str, optional
+        Dask scheduler address (default a LocalCluster, or DASK_SCHEDULER_ADDRESS).
+    workers : int, optional
+        Number of local dask workers.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    histories : ForceHistories
+        Every run, in order.
+    notes : list of str
+        Notes (e.g. stale run files redone).
+
+    Raises
+    ------
+    InputError
+        If the perturbations are not finite (R, 3) or ``runs_dir`` is a file.
+    """
     p = check_perturbations(perturbations)
     notes: list[str] = []
     done: dict[int, tuple] = {}
@@ -130,7 +161,23 @@ def _read_done(folder: Path, p, signature) -> tuple[dict, list]:
 
 
 def check_runs_dir(path) -> Path:
-    """A folder for run files: refused if it is a file."""
+    """A folder for run files: refused if it is a file.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder (it need not exist).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    InputError
+        If ``path`` exists and is not a folder.
+    """
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise InputError("--runs", str(path), "exists and is not a folder")

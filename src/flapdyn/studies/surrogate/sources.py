@@ -33,9 +33,21 @@ UNITS = {"X": "N", "Z": "N", "M": "N m", "u": "m/s", "w": "m/s", "q": "rad/s"}
 
 @dataclass(frozen=True)
 class ForceHistories:
-    """Loads of R runs over the final cycle: ``loads`` (R, samples, 3) [N, N, N m] (X, Z, M in body
-    axes) at ``phase`` (samples,) = t / T in [0, 1); ``perturbations`` (R, 3) [m/s, m/s, rad/s];
-    ``period`` [s]; ``notes``: one string per run (what the source says about it, "" if nothing)."""
+    """Loads of R runs of a force source over the final cycle.
+
+    Attributes
+    ----------
+    perturbations : numpy.ndarray
+        (R, 3) body perturbations (du, dw, dq) [m/s, m/s, rad/s].
+    phase : numpy.ndarray
+        (samples,) sample phases t / T in [0, 1) [-].
+    loads : numpy.ndarray
+        (R, samples, 3) X, Z [N] and M [N m] in body axes.
+    period : float
+        Wingbeat period T [s].
+    notes : tuple of str
+        One per run: what the source says about it ("" if nothing).
+    """
 
     perturbations: np.ndarray
     phase: np.ndarray
@@ -57,15 +69,44 @@ class ForceHistories:
 
 
 def uniform_phase(samples: int) -> np.ndarray:
-    """k / samples, k = 0..samples-1: the sample phases of every source (at least 2h + 2 samples
-    are needed for h harmonics; the default 200 resolves 10 harmonics 20 times over)."""
+    """Sample phases k / samples, k = 0..samples-1, of every source.
+
+    At least 2h + 2 samples are needed for h harmonics; the default 200 resolves 10 harmonics 20
+    times over.
+
+    Parameters
+    ----------
+    samples : int
+        Samples per cycle.
+
+    Returns
+    -------
+    numpy.ndarray
+        (samples,) phases t / T [-].
+    """
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 8 <= samples <= 100_000:
         raise InputError("samples", samples, "allowed: an integer in [8, 100000] samples per cycle")
     return np.arange(int(samples)) / int(samples)
 
 
 def check_perturbations(perturbations) -> np.ndarray:
-    """(R, 3) finite float array of body perturbations, or InputError."""
+    """Body perturbations as a finite (R, 3) float array.
+
+    Parameters
+    ----------
+    perturbations : array_like
+        (R, 3) or (3,) perturbations (du, dw, dq) [m/s, m/s, rad/s].
+
+    Returns
+    -------
+    numpy.ndarray
+        (R, 3) float array.
+
+    Raises
+    ------
+    InputError
+        If the shape is not (R, 3) or a value is not finite.
+    """
     p = np.asarray(perturbations, dtype=float)
     if p.ndim == 1:
         p = p[None, :]
@@ -77,9 +118,25 @@ def check_perturbations(perturbations) -> np.ndarray:
 
 
 class ForceSource:
-    """Base class of force sources (module docstring). ``kind`` names the source
-    (quasi-steady, unsteady, table, uvlm); ``flyer`` is the flyer whose kinematics it runs;
-    ``reference`` the state chi_ref (4,) the perturbations are added to."""
+    """Base class of force sources (module docstring).
+
+    A force source runs a flyer at constant perturbations (du, dw, dq) of its reference state and
+    returns the periodic force histories (seed 002); ``kind`` names it (quasi-steady, unsteady,
+    table, uvlm).
+
+    Parameters
+    ----------
+    flyer : Flyer
+        The flyer whose kinematics it runs.
+    reference : array_like, optional
+        The state chi_ref (4,) [m/s, m/s, rad/s, rad] the perturbations are added to; default
+        hover (0).
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+    """
 
     kind: str = ""
 
@@ -89,10 +146,24 @@ class ForceSource:
 
     @property
     def period(self) -> float:
+        """Wingbeat period T [s]."""
         return self.flyer.kinematics.period
 
     def run(self, perturbations, samples: int = 200) -> ForceHistories:
-        """The final-cycle loads at every perturbation (module docstring)."""
+        """The final-cycle loads at every perturbation (module docstring).
+
+        Parameters
+        ----------
+        perturbations : array_like
+            (R, 3) body perturbations [m/s, m/s, rad/s].
+        samples : int
+            Samples per cycle.
+
+        Returns
+        -------
+        ForceHistories
+            The histories.
+        """
         raise NotImplementedError
 
     def describe(self) -> dict:
@@ -101,10 +172,19 @@ class ForceSource:
 
 
 class LoadModelSource(ForceSource):
-    """flapdyn's own load models as a source: the loads at the constant state chi_ref + (du, dw,
-    dq, 0) over one cycle (the models are quasi-steady in the body state, so the first cycle is
-    already periodic; theta does not enter body-axis loads). Fast: one vectorized call for every
-    run. ``model``: a LoadModel (its flyer is the one run)."""
+    """flapdyn's own load models as a force source.
+
+    The loads at the constant state chi_ref + (du, dw, dq, 0) over one cycle (the models are
+    quasi-steady in the body state, so the first cycle is already periodic; theta does not enter
+    body-axis loads). Fast: one vectorized call for every run.
+
+    Parameters
+    ----------
+    model : LoadModel
+        The load model (its flyer is the one run).
+    reference : array_like, optional
+        chi_ref (4,) [m/s, m/s, rad/s, rad]; default hover (0).
+    """
 
     def __init__(self, model, reference=None):
         super().__init__(model.flyer, reference)

@@ -35,14 +35,43 @@ THETA_LIMIT = math.pi                     # a run whose pitch passes 180 deg has
 
 
 def state_scales(model) -> np.ndarray:
-    """(U_ref, U_ref, U_ref / C_m, 1 rad): the seed's dimensionless states (Fig. 10)."""
+    """The scales of seed 002's dimensionless states (Fig. 10).
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+
+    Returns
+    -------
+    numpy.ndarray
+        (U_ref, U_ref, U_ref / C_m, 1 rad) [m/s, m/s, rad/s, rad].
+    """
     s = model.surrogate
     return np.array([s.u_ref, s.u_ref, s.u_ref / s.chord, 1.0])
 
 
 def runs_from(model, phases, x0, cycles: int = CYCLES, steps: int = STEPS):
-    """Trajectories of runs started at wingbeat ``phases`` (B,) from deviations x0 (B, 4) from the
-    trim state, full surrogate loads; time in wingbeats."""
+    """Runs of the surrogate system started at wingbeat phases, with the full surrogate loads.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+    phases : array_like
+        (B,) start phases t0 / T [-].
+    x0 : array_like
+        (B, 4) deviations from the trim state [m/s, m/s, rad/s, rad].
+    cycles : int
+        Wingbeats.
+    steps : int
+        Steps per wingbeat.
+
+    Returns
+    -------
+    Trajectories
+        The runs; time in wingbeats.
+    """
     models = [model.started_at(p) for p in np.atleast_1d(phases)]
     system = hover_batch_system(models, "full")
     return simulate(system, np.atleast_2d(x0), cycles, steps, limits={"theta": THETA_LIMIT})
@@ -57,9 +86,35 @@ def _deviation(model, x) -> np.ndarray:
 
 @dataclass(frozen=True)
 class StartPhase:
-    """The start phase t0 / T, its objective (largest scaled deviation over the run), the state
-    ranges of that run (4, 2) (u, w in U_ref, q in U_ref / C_m, theta in rad), the first round's
-    grid (phases, objectives), and the orbit's closest-to-zero phase with its distance."""
+    """The start phase of seed 002 Sec. 3.2 and what found it.
+
+    Attributes
+    ----------
+    phase : float
+        Start phase t0 / T [-].
+    objective : float
+        Largest scaled deviation over the run from t0 [-].
+    ranges : numpy.ndarray
+        (4, 2) state ranges of that run: u, w in U_ref, q in U_ref / C_m, theta in rad.
+    grid_phase, grid_objective : numpy.ndarray
+        The first round's grid of phases [-] and objectives [-].
+    orbit_phase : float
+        Phase of the periodic orbit's state closest to zero [-].
+    orbit_distance : float
+        Its scaled distance from zero [-].
+    orbit_note : str
+        What the orbit search said.
+    history : numpy.ndarray
+        (n, 4) the run from t0, scaled states as ``ranges``.
+    time : numpy.ndarray
+        (n,) time [wingbeats].
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 3.2.
+    """
 
     phase: float
     objective: float
@@ -81,14 +136,48 @@ class StartPhase:
 
 
 def periodic_orbits(model) -> dict:
-    """The surrogate system's periodic orbit started at phase 0, with the full surrogate loads and
-    with the loads linearized at the trim state (seed 001 eq. 8): aero -> FloquetResult."""
+    """The surrogate system's periodic orbits, with full and with linearized loads.
+
+    Both started at phase 0; the linearized loads are those at the trim state (seed 001 eq. 8).
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+
+    Returns
+    -------
+    dict
+        Aero form ("full", "linearized") -> FloquetResult.
+    """
     return {aero: periodic_orbit(hover_system(model.started_at(0.0), aero)) for aero in ("full", "linearized")}
 
 
 def start_phase(model, cycles: int = CYCLES, steps: int = STEPS, orbit=None) -> StartPhase:
-    """The start-phase search of seed 002 Sec. 3.2 (module docstring) for a SurrogateModel;
-    ``orbit``: its full-loads periodic orbit when already found (periodic_orbits)."""
+    """The start-phase search of seed 002 Sec. 3.2 (module docstring) for a SurrogateModel.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+    cycles : int
+        Wingbeats per trial run.
+    steps : int
+        Steps per wingbeat.
+    orbit : FloquetResult, optional
+        Its full-loads periodic orbit when already found (:func:`periodic_orbits`).
+
+    Returns
+    -------
+    StartPhase
+        The start phase and its search.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 3.2.
+    """
     lo, width = 0.0, 1.0
     first = None
     for _ in range(ROUNDS):
@@ -121,8 +210,31 @@ def _orbit_closest(model, steps: int, orbit) -> tuple[float, float, str]:
 
 
 def perturbation_runs(model, phase: float, cycles: int = CYCLES, steps: int = STEPS):
-    """The +- pairs of seed 002 Secs 3.3-3.4 from ``phase``: an xarray Dataset with each state
-    (magnitude, axis, sign, time) in SI and its cycle means (magnitude, axis, sign, cycle)."""
+    """The +- perturbation pairs of seed 002 Secs 3.3-3.4 from a start phase.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+    phase : float
+        Start phase t0 / T [-].
+    cycles : int
+        Wingbeats.
+    steps : int
+        Steps per wingbeat.
+
+    Returns
+    -------
+    xarray.Dataset
+        Each state (magnitude, axis, sign, time) in SI [m/s, m/s, rad/s, rad] and its cycle means
+        (magnitude, axis, sign, cycle).
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Secs 3.3-3.4.
+    """
     import xarray as xr
 
     scale = state_scales(model)
@@ -156,8 +268,20 @@ def perturbation_runs(model, phase: float, cycles: int = CYCLES, steps: int = ST
 
 
 def floquet(model, orbits: dict | None = None) -> dict:
-    """The Floquet exponents [1/s] of the surrogate system's periodic orbits (periodic_orbits,
-    computed unless given), full and linearized loads."""
+    """Floquet exponents of the surrogate system's periodic orbits, full and linearized loads.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+    orbits : dict, optional
+        :func:`periodic_orbits`, computed unless given.
+
+    Returns
+    -------
+    dict
+        Aero form -> exponents [1/s] and orbit details.
+    """
     out = {}
     for aero, orbit in (orbits or periodic_orbits(model)).items():
         if orbit.note.startswith("shooting"):
@@ -170,8 +294,19 @@ def floquet(model, orbits: dict | None = None) -> dict:
 
 
 def mean_loads(model) -> dict:
-    """The surrogate's cycle-mean loads at the trim state [N, N m]: body axes (flapdyn: X
-    forward, Z down; seed 002: F_x aft = -X, F_z up = -Z) and earth axes (forward, up)."""
+    """The surrogate's cycle-mean loads at the trim state.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+
+    Returns
+    -------
+    dict
+        Body axes (flapdyn: X forward, Z down [N], M [N m]; seed 002: F_x aft = -X, F_z up = -Z)
+        and earth axes (forward, up) [N].
+    """
     from flapdyn.studies.trim import earth_components
 
     s = model.surrogate
@@ -183,8 +318,23 @@ def mean_loads(model) -> dict:
 
 @dataclass(frozen=True)
 class SurrogateStudy:
-    """One surrogate system's studies: start phase, perturbation runs, Floquet exponents and
-    mean loads."""
+    """One surrogate system's studies: start phase, perturbation runs, Floquet exponents, mean loads.
+
+    Attributes
+    ----------
+    label : str
+        Name of the model (e.g. full or forewing).
+    start : StartPhase
+        The start-phase search.
+    runs : xarray.Dataset
+        :func:`perturbation_runs`.
+    floquet : dict
+        :func:`floquet`.
+    loads : dict
+        :func:`mean_loads`.
+    range_notes : dict
+        "unperturbed", "small", "large" -> where the runs left the identified range.
+    """
 
     label: str
     start: StartPhase
@@ -203,7 +353,30 @@ class SurrogateStudy:
 
 
 def study_surrogate(model, label: str, cycles: int = CYCLES, steps: int = STEPS) -> SurrogateStudy:
-    """Every study of the module docstring for one SurrogateModel."""
+    """Every study of the module docstring for one SurrogateModel.
+
+    Parameters
+    ----------
+    model : SurrogateModel
+        The surrogate model.
+    label : str
+        Its name in the outputs.
+    cycles : int
+        Wingbeats per run.
+    steps : int
+        Steps per wingbeat.
+
+    Returns
+    -------
+    SurrogateStudy
+        The studies.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Secs 3.2-3.4.
+    """
     orbits = periodic_orbits(model)                 # once: the start phase and the exponents share them
     sp = start_phase(model, cycles, steps, orbits["full"])
     runs = perturbation_runs(model, sp.phase, cycles, steps)
@@ -216,8 +389,18 @@ def study_surrogate(model, label: str, cycles: int = CYCLES, steps: int = STEPS)
 
 
 def studies_dataset(studies: list):
-    """The perturbation runs of several studies as one Dataset with a ``model`` dimension (their
-    start phases, Floquet exponents and mean loads as attributes), CF-1.10."""
+    """The perturbation runs of several studies as one CF-1.10 Dataset with a ``model`` dimension.
+
+    Parameters
+    ----------
+    studies : list of SurrogateStudy
+        The studies.
+
+    Returns
+    -------
+    xarray.Dataset
+        The runs; start phases, Floquet exponents and mean loads as attributes.
+    """
     import json
 
     import xarray as xr

@@ -88,7 +88,22 @@ class _Table:
 
 class Convention:
     """The attributes of a table that say how to read its numbers (module docstring), checked.
-    ``to_flapdyn`` and ``from_flapdyn`` are the one mapping, and its inverse."""
+
+    ``to_flapdyn`` and ``from_flapdyn`` are the one mapping, and its inverse.
+
+    Parameters
+    ----------
+    attributes : dict
+        The table's attributes (axes, frame, perturbation, units, period, ...;
+        docs/surrogate-sources.md).
+    where : str
+        The table's name, for the messages.
+
+    Raises
+    ------
+    InputError
+        Naming the attribute that is missing, unknown or out of range.
+    """
 
     def __init__(self, attributes: dict, where: str):
         self.where = where
@@ -244,8 +259,25 @@ def _number_or_none(x):
 # reading
 
 def read_table(path) -> _Table:
-    """The raw contents of a CSV (.csv) or NetCDF (.nc, .cdf) table, checked for shape and numbers
-    (not yet converted)."""
+    """The raw contents of a CSV (.csv) or NetCDF (.nc, .cdf) table, checked for shape and numbers.
+
+    The numbers are not yet converted to flapdyn's convention.
+
+    Parameters
+    ----------
+    path : path-like
+        The table file.
+
+    Returns
+    -------
+    _Table
+        Attributes, runs and columns as read.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or its columns, runs or numbers are malformed.
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError("table", str(path), "no such file: a force table (.csv or .nc, docs/surrogate-sources.md)")
@@ -389,11 +421,34 @@ def _read_netcdf(path: Path) -> _Table:
 class TableSource(ForceSource):
     """Force histories read from a table file (module docstring; docs/surrogate-sources.md).
 
-    path: a .csv or .nc table. flyer: the flyer the table's runs belong to (optional; when given
-    its period must match the table's within 0.1 %). reference: the state chi_ref (4,) the runs
-    are perturbations about (recorded, not used: the table's loads are what they are).
-    harmonics: the most harmonics of the resampling fit (default: as many as the sampling allows).
-    rtol, atol: the perturbation match (relative; absolute in m/s and rad/s)."""
+    Parameters
+    ----------
+    path : path-like
+        A .csv or .nc table.
+    flyer : Flyer, optional
+        The flyer the table's runs belong to; when given its period must match the table's within
+        0.1 %.
+    reference : array_like, optional
+        The state chi_ref (4,) [m/s, m/s, rad/s, rad] the runs are perturbations about (recorded,
+        not used: the table's loads are what they are).
+    harmonics : int, optional
+        The most harmonics of the resampling fit (default: as many as the sampling allows).
+    rtol : float
+        Relative tolerance of the perturbation match [-].
+    atol : float
+        Absolute tolerance of the perturbation match [m/s and rad/s].
+
+    Raises
+    ------
+    InputError
+        If the table is malformed, an attribute is missing, or the period does not match the flyer's.
+
+    References
+    ----------
+    .. [1] Effect of hindwings on the aerodynamics and passive dynamic stability of a hovering
+       hawkmoth (seed 002; the stored text names neither its authors nor its journal).
+       Sec. 2.5.
+    """
 
     kind = "table"
 
@@ -524,11 +579,56 @@ def write_table(histories: ForceHistories, path, *, axes: str = "flapdyn", frame
                 velocity_units: str = "m/s", rate_units: str = "rad/s", reference_speed: float | None = None,
                 reference_length: float | None = None, time: str = "t_over_T", phase_at_time_zero: float = 0.0,
                 attributes: dict | None = None) -> Path:
-    """Write a source's runs as a force table (docs/surrogate-sources.md) in the axes, frame and
-    units asked for: CSV for a .csv path, NetCDF (xarray, scipy engine) for .nc. ``time``:
-    't_over_T' or 'time' [s]; the file's time zero is the flyer's kinematic phase
-    ``phase_at_time_zero``. ``attributes``: free text attributes (e.g. source = ...). Moments are
-    written about the centre of mass. Returns the path."""
+    """Write a source's runs as a force table (docs/surrogate-sources.md).
+
+    In the axes, frame and units asked for: CSV for a .csv path, NetCDF (xarray, scipy engine) for
+    .nc. Moments are written about the centre of mass.
+
+    Parameters
+    ----------
+    histories : ForceHistories
+        The runs, in flapdyn's convention.
+    path : path-like
+        Output file.
+    axes : {"flapdyn", "seed002"}
+        flapdyn (x forward, z down) or seed002 (x aft, z up); pitch nose up in both.
+    frame : {"body", "global"}
+        Frame of the loads.
+    perturbation_frame : {"body", "global"}, optional
+        Frame of the perturbations; default ``frame``.
+    body_angle_deg : float, optional
+        Body pitch from the global axes [deg] (needed for a global frame).
+    perturbation : {"body-velocity", "inflow"}
+        Whether du, dw are the body's velocity change or the air's (its negative).
+    force_units : {"N", "mN"}
+        Unit of Fx, Fz.
+    moment_units : {"N m", "mN m", "N mm", "mN mm"}
+        Unit of My.
+    velocity_units : {"m/s", "mm/s", "U_ref"}
+        Unit of du, dw (U_ref needs ``reference_speed``).
+    rate_units : {"rad/s", "deg/s", "U_ref/C_m"}
+        Unit of dq (U_ref/C_m needs both references).
+    reference_speed : float, optional
+        U_ref [m/s].
+    reference_length : float, optional
+        C_m [m].
+    time : {"t_over_T", "time"}
+        Time column: t / T [-] or time [s].
+    phase_at_time_zero : float
+        The flyer's kinematic phase [-] at the file's time zero.
+    attributes : dict, optional
+        Free-text attributes (e.g. source = ...); identifiers as keys, one-line values.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    InputError
+        For an unknown time column or a bad or reserved attribute.
+    """
     path = Path(path)
     if time not in TIME_COLUMNS:
         raise InputError("time", time, "allowed: time [s] or t_over_T")

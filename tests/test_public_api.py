@@ -1,0 +1,246 @@
+"""The public API is documented: every name of ``flapdyn.__all__`` and every public function and
+class of the documented subpackages (the API reference's modules, MODULES below) has a real
+numpydoc docstring -- not empty, not the signature a dataclass or NamedTuple is given
+automatically -- with a one-line summary and a Parameters section that lists every parameter of
+its signature (for dataclasses and NamedTuples the fields may be listed under Attributes
+instead). Every public name of ``flapdyn`` resolves (the lazy ``_PUBLIC`` map points at real
+objects), and every documented module imports.
+
+Docstrings are parsed with ``numpydoc.docscrape`` when numpydoc is installed (the Sphinx build
+needs it), else with the small section parser below, which reads the same layout.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import re
+import warnings
+
+import pytest
+
+import flapdyn
+
+MODULES = (
+    "flapdyn.models.flyer", "flapdyn.models.kinematics", "flapdyn.models.wing", "flapdyn.models.body",
+    "flapdyn.models.flight", "flapdyn.models.species", "flapdyn.models.rig",
+    "flapdyn.aero.loads", "flapdyn.aero.registry", "flapdyn.aero.quasi_steady", "flapdyn.aero.unsteady",
+    "flapdyn.aero.surrogate",
+    "flapdyn.errors",
+    "flapdyn.studies.trim", "flapdyn.studies.derivatives", "flapdyn.studies.simulation",
+    "flapdyn.studies.static_stability", "flapdyn.studies.rig", "flapdyn.systems.rig",
+    "flapdyn.studies.surrogate.fit", "flapdyn.studies.surrogate.design", "flapdyn.studies.surrogate.identify",
+    "flapdyn.studies.surrogate.sources", "flapdyn.studies.surrogate.study", "flapdyn.studies.surrogate.runs",
+    "flapdyn.studies.surrogate.table", "flapdyn.studies.surrogate.kinematic_trim",
+    "flapdyn.studies.surrogate.hindwings",
+    "flapdyn.experiments.markers.files", "flapdyn.experiments.markers.setup",
+    "flapdyn.experiments.markers.kinematics", "flapdyn.experiments.markers.moments",
+    "flapdyn.experiments.markers.report", "flapdyn.experiments.markers.synthetic",
+    "flapdyn.experiments.rig.serial", "flapdyn.experiments.rig.tracker", "flapdyn.experiments.rig.log",
+    "flapdyn.experiments.rig.classify",
+    "flapdyn.studies.budget", "flapdyn.studies.kapitza", "flapdyn.studies.speed_stability",
+    "flapdyn.studies.reduced_order",
+)
+
+# Files whose docstrings other engineers are writing now; only names defined in them may be PENDING.
+OTHERS_FILES = ("flapdyn.analysis.", "flapdyn.systems.periodic", "flapdyn.systems.hover",
+                "flapdyn.studies.stability", "flapdyn.studies.averaged", "flapdyn.studies.report",
+                "flapdyn.numerics.", "flapdyn.studies.sweep.", "flapdyn.interfaces.")
+
+# Expected failures until their docstrings land: "module.qualname" of the object (remove an entry
+# when its docstring passes; an entry that passes already shows as XPASS in the summary).
+PENDING = {
+    "flapdyn.studies.report.analyze",               # Parameters incomplete
+    "flapdyn.studies.report.Analysis",              # only the dataclass signature
+    "flapdyn.studies.averaged.averaged_system",     # no docstring
+    "flapdyn.studies.averaged.AveragedSystem",      # only the dataclass signature
+    "flapdyn.studies.stability.stability_report",   # Parameters incomplete
+    "flapdyn.studies.stability.StabilityReport",    # only the dataclass signature
+    "flapdyn.systems.periodic.PeriodicSystem",      # only the dataclass signature
+    "flapdyn.systems.hover.hover_system",           # Parameters incomplete
+    "flapdyn.analysis.averaging.averaged_equilibrium",   # Parameters incomplete
+    "flapdyn.analysis.floquet.periodic_orbit",      # Parameters incomplete
+    "flapdyn.analysis.floquet.linear_floquet",      # Parameters incomplete
+    "flapdyn.analysis.floquet.FloquetResult",       # fields not listed
+    "flapdyn.studies.sweep.runner.run_sweep",       # Parameters incomplete
+    "flapdyn.studies.sweep.runner.open_sweep",      # Parameters incomplete
+    "flapdyn.studies.sweep.design.GridDesign",      # Parameters incomplete
+    "flapdyn.studies.sweep.papers.run_scaling",     # Parameters incomplete
+}
+
+RECORD_SECTIONS = ("Parameters", "Other Parameters", "Attributes")
+CALL_SECTIONS = ("Parameters", "Other Parameters")
+
+
+def _public_objects() -> dict:
+    """'module.qualname' -> object for every name to document."""
+    out = {}
+    for name in flapdyn.__all__:
+        obj = getattr(flapdyn, name)
+        out[f"{obj.__module__}.{obj.__qualname__}"] = obj
+    for module_name in MODULES:
+        module = importlib.import_module(module_name)
+        for name, obj in vars(module).items():
+            if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue
+            if getattr(obj, "__module__", None) == module_name:       # defined here, not imported
+                out[f"{module_name}.{obj.__qualname__}"] = obj
+    return out
+
+
+OBJECTS = _public_objects()
+
+
+def _is_namedtuple(obj) -> bool:
+    return inspect.isclass(obj) and issubclass(obj, tuple) and hasattr(obj, "_fields")
+
+
+def _is_record(obj) -> bool:
+    return dataclasses.is_dataclass(obj) or _is_namedtuple(obj)
+
+
+def _own_docstring(obj) -> str:
+    """The object's own docstring (a class's, not its base class's), dedented."""
+    doc = obj.__dict__.get("__doc__") if inspect.isclass(obj) else obj.__doc__
+    return inspect.cleandoc(doc) if isinstance(doc, str) else ""
+
+
+def _simple_sections(doc: str) -> dict:
+    """{'Summary': [lines], section title: [lines]}: a numpydoc section is a title line
+    underlined by dashes."""
+    lines = doc.splitlines()
+    sections, title, body = {}, "Summary", []
+    i = 0
+    while i < len(lines):
+        if i + 1 < len(lines) and lines[i].strip() and re.fullmatch(r"-{3,}", lines[i + 1].strip()):
+            sections[title] = body
+            title, body = lines[i].strip(), []
+            i += 2
+            continue
+        body.append(lines[i])
+        i += 1
+    sections[title] = body
+    summary = []
+    for line in sections["Summary"]:
+        if not line.strip():
+            if summary:
+                break
+            continue
+        summary.append(line.strip())
+    sections["Summary"] = summary
+    return sections
+
+
+def _simple_names(lines: list[str]) -> list[str]:
+    """Names of a Parameters-like section: its unindented lines, before ' : '."""
+    return [line.split(" : ")[0].strip() for line in lines if line.strip() and not line[0].isspace()]
+
+
+def _parse(doc: str) -> tuple[list[str], dict]:
+    """(summary lines, {section: [entry names]}) of a numpydoc docstring."""
+    try:
+        from numpydoc.docscrape import NumpyDocString
+    except ImportError:
+        sections = _simple_sections(doc)
+        return sections["Summary"], {s: _simple_names(sections.get(s, [])) for s in RECORD_SECTIONS}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")          # an unknown section title or a bad layout fails
+        parsed = NumpyDocString(doc)
+    return list(parsed["Summary"]), {s: [p.name for p in parsed[s]] for s in RECORD_SECTIONS}
+
+
+def _listed(names: list[str]) -> set[str]:
+    """Each name of 'x, y : float' and '*args' entries, without the stars."""
+    return {part.strip().lstrip("*") for entry in names for part in entry.split(",") if part.strip()}
+
+
+def _signature_parameters(obj) -> list[str]:
+    try:
+        signature = inspect.signature(obj)
+    except (TypeError, ValueError):             # a builtin without a signature
+        return []
+    return [p for p in signature.parameters if p not in ("self", "cls") and not p.startswith("_")]
+
+
+def _problems(obj) -> list[str]:
+    doc = _own_docstring(obj)
+    if not doc.strip():
+        return ["no docstring"]
+    if _is_record(obj) and re.match(rf"{re.escape(obj.__name__)}\(", doc):
+        return [f"only the generated signature {doc.splitlines()[0][:60]!r}"]
+    try:
+        summary, sections = _parse(doc)
+    except Exception as exc:                    # numpydoc's warning or parse error
+        return [f"not numpydoc: {exc}"]
+    problems = []
+    if len(summary) != 1:
+        problems.append(f"the summary is {len(summary)} lines, not one (a blank line must follow it)")
+    listed = _listed([n for s in (RECORD_SECTIONS if _is_record(obj) else CALL_SECTIONS) for n in sections[s]])
+    missing = [p for p in _signature_parameters(obj) if p not in listed]
+    if missing:
+        where = "Parameters or Attributes" if _is_record(obj) else "Parameters"
+        problems.append(f"{where} does not list {', '.join(missing)}")
+    return problems
+
+
+def _case(name):
+    marks = [pytest.mark.xfail(reason="docstring pending in a file another engineer is editing")] \
+        if name in PENDING else []
+    return pytest.param(name, marks=marks, id=name)
+
+
+@pytest.mark.parametrize("name", [_case(n) for n in sorted(OBJECTS)])
+def test_every_public_name_has_a_numpydoc_docstring(name):
+    problems = _problems(OBJECTS[name])
+    assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def test_pending_names_are_public_and_live_in_files_others_are_editing():
+    """PENDING may only excuse names that exist and that this test cannot have documented."""
+    assert PENDING <= set(OBJECTS), sorted(PENDING - set(OBJECTS))
+    assert all(n.startswith(OTHERS_FILES) for n in PENDING), sorted(n for n in PENDING if not n.startswith(OTHERS_FILES))
+
+
+@pytest.mark.parametrize("name", sorted(flapdyn.__all__))
+def test_every_public_name_of_flapdyn_resolves(name):
+    """The lazy map points at a real object: ``flapdyn.NAME`` is the module attribute it names, it
+    is listed by dir(flapdyn) (what help(flapdyn) shows), and ``from flapdyn import NAME`` works."""
+    module, attribute = flapdyn._PUBLIC[name]
+    obj = getattr(flapdyn, name)
+    assert obj is getattr(importlib.import_module(module), attribute)
+    assert name in dir(flapdyn)
+    namespace: dict = {}
+    exec(f"from flapdyn import {name}", namespace)
+    assert namespace[name] is obj
+
+
+def test_star_import_gives_every_public_name():
+    namespace: dict = {}
+    exec("from flapdyn import *", namespace)
+    assert set(flapdyn.__all__) <= set(namespace)
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        flapdyn.not_a_name  # noqa: B018
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_every_documented_module_imports_and_has_a_docstring(module):
+    assert _own_docstring(importlib.import_module(module)).strip(), f"{module} has no module docstring"
+
+
+def test_the_section_parser_reads_what_numpydoc_reads():
+    """The fallback parser (used where numpydoc is not installed) agrees with numpydoc on the
+    documented objects, so the check is the same with and without it."""
+    docscrape = pytest.importorskip("numpydoc.docscrape")
+    for name, obj in OBJECTS.items():
+        doc = _own_docstring(obj)
+        if name in PENDING or not doc.strip():
+            continue
+        simple = _simple_sections(doc)
+        parsed = docscrape.NumpyDocString(doc)
+        for section in RECORD_SECTIONS:
+            assert _listed(_simple_names(simple.get(section, []))) == _listed([p.name for p in parsed[section]]), \
+                (name, section)
