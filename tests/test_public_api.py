@@ -244,3 +244,24 @@ def test_the_section_parser_reads_what_numpydoc_reads():
         for section in RECORD_SECTIONS:
             assert _listed(_simple_names(simple.get(section, []))) == _listed([p.name for p in parsed[section]]), \
                 (name, section)
+
+
+def test_entry_points_take_a_flyer_name_and_refuse_other_types():
+    """``flapdyn.analyze("hawkmoth")`` reads the shipped file, as ``load_flyer`` does; a value that
+    is neither a flyer, a load model nor a name is one InputError naming the field."""
+    by_name = flapdyn.trim("hawkmoth", sensitivity=False)
+    by_flyer = flapdyn.trim(flapdyn.load_flyer("hawkmoth"), sensitivity=False)
+    assert by_name.values["alpha"] == by_flyer.values["alpha"]
+    with pytest.raises(flapdyn.InputError) as err:
+        flapdyn.analyze(3.0)
+    assert err.value.field == "flyer" and "\n" not in str(err.value)
+
+
+def test_examples_in_docstrings_run_as_written():
+    """The Examples sections of the entry points print what they say (doctest)."""
+    import doctest
+    for name in ("flapdyn", "flapdyn.models.species", "flapdyn.aero.registry", "flapdyn.studies.trim",
+                 "flapdyn.studies.derivatives"):
+        result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+        assert result.failed == 0, name
+        assert result.attempted > 0, name

@@ -10,8 +10,9 @@ chi = (u, w, q, theta) [m/s, m/s, rad/s, rad] in body axes (x forward, z down, p
 Examples
 --------
 >>> import flapdyn
->>> report = flapdyn.analyze("hawkmoth")          # doctest: +SKIP
->>> report.stability.verdict                        # doctest: +SKIP
+>>> report = flapdyn.analyze("hawkmoth")   # trim, derivatives, every stability method
+>>> print(report.stability.verdict_text()[:61])
+UNSTABLE by Floquet of the true periodic orbit (largest expon
 """
 
 __version__ = "0.1.0"

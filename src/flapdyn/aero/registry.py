@@ -10,6 +10,7 @@ model, so every entry point takes either. A model made from something takes it a
 from __future__ import annotations
 
 import importlib
+from os import PathLike
 from typing import Mapping
 
 from flapdyn.aero.loads import LoadModel
@@ -336,8 +337,9 @@ def as_load_model(subject) -> LoadModel:
 
     Parameters
     ----------
-    subject : LoadModel or Flyer
-        A model, or a flyer.
+    subject : LoadModel, Flyer or str
+        A model, a flyer, or the name of a shipped flyer or the path of a flyer file
+        (read by :func:`flapdyn.load_flyer`).
 
     Returns
     -------
@@ -347,6 +349,14 @@ def as_load_model(subject) -> LoadModel:
     Raises
     ------
     InputError
-        As :func:`load_model`.
+        As :func:`load_model` and :func:`flapdyn.load_flyer`; ``subject`` of another type.
     """
-    return subject if isinstance(subject, LoadModel) else load_model(subject)
+    if isinstance(subject, LoadModel):
+        return subject
+    if isinstance(subject, (str, PathLike)):
+        from flapdyn.models.species import load_flyer
+        subject = load_flyer(str(subject))
+    from flapdyn.models.flyer import Flyer
+    if not isinstance(subject, Flyer):
+        raise InputError("flyer", type(subject).__name__, "allowed: a Flyer, a LoadModel, or a flyer name or file path")
+    return load_model(subject)
