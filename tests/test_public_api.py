@@ -265,3 +265,12 @@ def test_examples_in_docstrings_run_as_written():
         result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
         assert result.failed == 0, name
         assert result.attempted > 0, name
+
+
+def test_the_api_reference_page_documents_every_public_name():
+    """docs/api/flapdyn.rst has one autodoc directive per name of ``flapdyn.__all__`` (the module
+    pages leave these names out, docs/conf.py, so a name missing here is missing from the site)."""
+    from pathlib import Path
+    page = (Path(__file__).resolve().parents[1] / "docs" / "api" / "flapdyn.rst").read_text()
+    documented = set(re.findall(r"^\.\. auto(?:function|class|exception):: (\w+)$", page, flags=re.M))
+    assert documented == set(flapdyn.__all__)

@@ -23,6 +23,7 @@ _PUBLIC = {
     "load_flyer": ("flapdyn.models.species", "load_flyer"),
     "list_species": ("flapdyn.models.species", "list_species"),
     "Flyer": ("flapdyn.models.flyer", "Flyer"),
+    "FlightCondition": ("flapdyn.models.flight", "FlightCondition"),
     # load models
     "load_model": ("flapdyn.aero.registry", "load_model"),
     "register_load_model": ("flapdyn.aero.registry", "register_load_model"),
