@@ -30,21 +30,83 @@ HESSIAN_STEP = 1e-5     # central-difference step on the complex-step Jacobian, 
 
 
 def field_and_jacobian(system: PeriodicSystem, x, grid: CycleGrid) -> tuple[np.ndarray, np.ndarray]:
-    """F (N, n) and dF/dx (N, n, n) at the state x on the grid nodes; for a batched system x is
-    (B, n) and the results (N, B, n), (N, B, n, n)."""
+    """The field and its exact Jacobian (complex step) on the grid nodes.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    x : array_like
+        State (..., n) (for a batched system (B, ..., n)).
+    grid : CycleGrid
+
+    Returns
+    -------
+    F : numpy.ndarray
+        (N, ..., n) at the N nodes.
+    J : numpy.ndarray
+        dF/dx (N, ..., n, n).
+    """
     out = np.moveaxis(system.rhs(probe(np.asarray(x, dtype=float)), grid.t), -2, 0)   # (N, [B,] n + 1, n)
     return split(out)
 
 
 def second_derivatives(system: PeriodicSystem, x, grid: CycleGrid) -> np.ndarray:
-    """H[t, i, j, k] = d^2 F_i / dx_j dx_k (N, [B,] n, n, n) by central differences of the exact Jacobian."""
-    return central_differences(lambda p: field_and_jacobian(system, p, grid)[1], x)
+    """Second derivatives of the field on the grid nodes by central differences of the exact
+    Jacobian.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        The system.
+    x : array_like
+        The state (n,), or (B, n) for a batched system.
+    grid : CycleGrid
+        Nodes over one period.
+
+    Returns
+    -------
+    numpy.ndarray
+        H[t, i, j, k] = d^2 F_i / dx_j dx_k, shape (N, [B,] n, n, n) [units of F per state unit^2].
+    """
+    return _field_derivatives(system, x, grid)[2]
 
 
-def central_differences(fn, x) -> np.ndarray:
-    """d fn / dx_k stacked on a new last axis, steps HESSIAN_STEP * max(1, |x_k|); x (n,) or a
-    batch (B, n) whose members are perturbed together (fn's output then has the batch axis
-    second to the nodes: (N, B, ...))."""
+def _field_derivatives(system: PeriodicSystem, x, grid: CycleGrid):
+    """F (N, [B,] n), dF/dx (N, [B,] n, n) and the central-difference second derivatives (N, [B,]
+    n, n, n) at x from ONE call of the field: x and its 2 n perturbations x +- step_k e_k (steps
+    HESSIAN_STEP max(1, |x_k|)) stacked on a new axis, each with its complex-step probes. The
+    same numbers as perturbing one state at a time."""
+    x = np.asarray(x, dtype=float)
+    n = x.shape[-1]
+    steps = HESSIAN_STEP * np.maximum(1.0, np.abs(x))                       # (..., n)
+    e = np.zeros(x.shape + (n,))                                             # e[..., k, :] = step_k e_k
+    e[..., np.arange(n), np.arange(n)] = steps
+    points = np.concatenate([x[..., None, :], np.stack([x[..., None, :] + e, x[..., None, :] - e],
+                                                        axis=-2).reshape(x.shape[:-1] + (2 * n, n))], axis=-2)
+    F, J = field_and_jacobian(system, points, grid)                          # (N, [B,] 2n + 1, n[, n])
+    diff = J[..., 1::2, :, :] - J[..., 2::2, :, :]                           # (N, [B,] n (k), n, n)
+    H = np.moveaxis(diff / (2 * steps[..., :, None, None]), -3, -1)
+    return F[..., 0, :], J[..., 0, :, :], H
+
+
+def central_differences(fn, x, batch_axis: int = 1) -> np.ndarray:
+    """Central-difference derivatives of fn at x.
+
+    Parameters
+    ----------
+    fn : callable
+        fn(x) -> array; for a batch x (B, n) its output carries the batch on ``batch_axis``.
+    x : array_like
+        The state (n,) or a batch (B, n), whose members are perturbed together; steps
+        HESSIAN_STEP max(1, |x_k|).
+    batch_axis : int
+        Where fn's output has the batch axis (1: after the grid nodes, (N, B, ...); 0: first).
+
+    Returns
+    -------
+    numpy.ndarray
+        d fn / dx_k stacked on a new last axis.
+    """
     x = np.asarray(x, dtype=float)
     cols = []
     for k in range(x.shape[-1]):
@@ -53,14 +115,26 @@ def central_differences(fn, x) -> np.ndarray:
         e[..., k] = step
         diff = fn(x + e) - fn(x - e)
         if x.ndim > 1:
-            step = step.reshape((1, -1) + (1,) * (diff.ndim - 2))
+            shape = [1] * diff.ndim
+            shape[batch_axis] = -1
+            step = step.reshape(shape)
         cols.append(diff / (2 * step))
     return np.stack(cols, axis=-1)
 
 
 @dataclass(frozen=True)
 class AveragingTerms:
-    """Lambda_k(x) and their Jacobians at one state x."""
+    """Lambda_k(x) and their Jacobians at one state x (batch axis first for a batched system).
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        The state.
+    lambda1, lambda2, lambda3 : numpy.ndarray
+        The averaged fields (n,) [state units per system time]; lambda3 None unless asked.
+    jacobian1, jacobian2 : numpy.ndarray
+        d Lambda_1 / dx and d Lambda_2 / dx (n, n) [1 / system time].
+    """
 
     x: np.ndarray
     lambda1: np.ndarray
@@ -70,65 +144,129 @@ class AveragingTerms:
     lambda3: np.ndarray | None = None
 
     def field(self, order: int = 2) -> np.ndarray:
+        """Lambda_1 + ... + Lambda_order (order 1 to 3)."""
         out = self.lambda1 + (self.lambda2 if order >= 2 else 0.0)
         if order >= 3:
             out = out + self.lambda3
         return out
 
     def jacobian(self, order: int = 2) -> np.ndarray:
+        """d(Lambda_1 + ... + Lambda_order)/dx for order 1 or 2."""
         return self.jacobian1 + (self.jacobian2 if order >= 2 else 0.0)
 
 
 def averaging_terms(system: PeriodicSystem, x, grid: CycleGrid | None = None, *, third: bool = False,
                     jacobians: bool = True) -> AveragingTerms:
-    """Lambda_1, Lambda_2 (and Lambda_3 if ``third``) at x, with the Jacobians of Lambda_1 and
-    (if ``jacobians``; it costs the second derivatives) of Lambda_2. For a batched system x is
-    (B, n) and every term has the batch axis first."""
+    """The averaging terms Lambda_1, Lambda_2 (and Lambda_3) at one state (module docstring).
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    x : array_like
+        The state (n,), or (B, n) for a batched system.
+    grid : CycleGrid, optional
+        Quadrature over the period (default ``system.cycle_grid()``).
+    third : bool
+        Also Lambda_3.
+    jacobians : bool
+        Also d Lambda_2 / dx (it costs the second derivatives of the field).
+
+    Returns
+    -------
+    AveragingTerms
+        Rates in 1 / system time; batch axis first for a batched system.
+
+    References
+    ----------
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001), eq. 5 and Materials
+    and Methods; Kiani 2020 thesis (seed 004).
+    """
     grid = grid or system.cycle_grid()
     x = np.asarray(x, dtype=float)
-    F, J = field_and_jacobian(system, x, grid)
+    if jacobians or third:             # F, J and the second derivatives from one call of the field
+        F, J, H = _field_derivatives(system, x, grid)
+    else:
+        F, J = field_and_jacobian(system, x, grid)
     V1, W1 = grid.cumulative(F), grid.cumulative(J)        # int_0^t F and its Jacobian
-    B = np.einsum("t...ij,t...j->t...i", J, V1) - np.einsum("t...ij,t...j->t...i", W1, F)       # [V1, F]
+    B = (J @ V1[..., None] - W1 @ F[..., None])[..., 0]    # [V1, F]
     lam1, jac1 = grid.mean(F), grid.mean(J)
     lam2 = 0.5 * grid.mean(B)
     if not (jacobians or third):
         return AveragingTerms(x, lam1, lam2, jac1, np.full_like(jac1, np.nan))
-    H = second_derivatives(system, x, grid)
-    K = (np.einsum("t...ijk,t...j->t...ik", H, V1) + J @ W1
-         - np.einsum("t...ijk,t...j->t...ik", grid.cumulative(H), F) - W1 @ J)         # d[V1, F]/dx
-    jac2 = 0.5 * grid.mean(K)
+    commutator = grid.mean(J @ W1 - W1 @ J)
     lam3 = None
-    if third:
-        double = np.einsum("t...ik,t...k->t...i", K, V1) - np.einsum("t...ij,t...j->t...i", W1, B)   # [V1, [V1, F]]
-        bracket12 = (jac2 @ lam1[..., None] - jac1 @ lam2[..., None])[..., 0]                      # [Lambda_1, Lambda_2]
-        lam3 = -0.5 * grid.period * bracket12 + grid.mean(double) / 3.0
+    if not third:
+        # jac2 = 0.5 mean(d[V1, F]/dx) = 0.5 mean(H V1 + J W1 - (int_0^t H) F - W1 J); the term with
+        # int_0^t H summed by parts: sum_t w_t (C H)_t F_t = sum_s H_s (C^T (w F))_s (C: cumulative)
+        wF = grid.weights.reshape((-1,) + (1,) * (F.ndim - 1)) * F
+        back = (grid.cumulative_matrix.T @ wF.reshape(len(grid.t), -1)).reshape(F.shape)
+        D = grid.weights.reshape((-1,) + (1,) * (F.ndim - 1)) * V1 - back
+        jac2 = 0.5 * (np.sum(H * D[..., None, :, None], axis=(0, -2)) + commutator)
+        return AveragingTerms(x, lam1, lam2, jac1, jac2, lam3)
+    K = (np.sum(H * V1[..., None, :, None], axis=-2) + J @ W1
+         - np.sum(grid.cumulative(H) * F[..., None, :, None], axis=-2) - W1 @ J)     # d[V1, F]/dx
+    jac2 = 0.5 * grid.mean(K)
+    double = (K @ V1[..., None] - W1 @ B[..., None])[..., 0]                         # [V1, [V1, F]]
+    bracket12 = (jac2 @ lam1[..., None] - jac1 @ lam2[..., None])[..., 0]           # [Lambda_1, Lambda_2]
+    lam3 = -0.5 * grid.period * bracket12 + grid.mean(double) / 3.0
     return AveragingTerms(x, lam1, lam2, jac1, jac2, lam3)
 
 
 def direct_average(system: PeriodicSystem, x, grid: CycleGrid | None = None) -> np.ndarray:
-    """Lambda_1(x), shape (..., n) for x of shape (..., n)."""
+    """Lambda_1(x) = (1/T) int_0^T F(x, t) dt.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    x : array_like
+        States (..., n).
+    grid : CycleGrid, optional
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., n) [state units per system time].
+    """
     grid = grid or system.cycle_grid()
     return np.einsum("...tn,t->...n", system.rhs(np.asarray(x), grid.t), grid.weights)
 
 
 def direct_average_jacobian(system: PeriodicSystem, x, grid: CycleGrid | None = None) -> np.ndarray:
-    """d Lambda_1 / dx at x (n x n), exact to machine precision by complex step."""
+    """d Lambda_1 / dx at the state x (n,): (n, n) [1 / system time], exact to machine precision
+    (complex step); ``grid`` defaults to ``system.cycle_grid()``."""
     grid = grid or system.cycle_grid()
     return field_and_jacobian(system, x, grid)[1].transpose(1, 2, 0) @ grid.weights
 
 
 def averaged_jacobian(system: PeriodicSystem, x, order: int, grid: CycleGrid | None = None) -> np.ndarray:
-    """Jacobian of Lambda_1 + ... + Lambda_order at x; order 3 by central differences of the field."""
+    """Jacobian (n, n) [1 / system time] of Lambda_1 + ... + Lambda_order at the state x, order 1
+    to 3 (order 3 by central differences of the field); ``grid`` defaults to the system's."""
     grid = grid or system.cycle_grid()
     if order <= 2:
         return averaging_terms(system, x, grid).jacobian(order)
-    return central_differences(lambda p: averaging_terms(system, p, grid, third=True).field(3), x)
+    return central_differences(lambda p: averaging_terms(system, p, grid, third=True).field(3), x, batch_axis=0)
 
 
 @dataclass(frozen=True)
 class AveragedEquilibrium:
-    """A zero of the averaged field and its Jacobian there, in physical time units (the rates of
-    a phase-time system divided by its time_scale)."""
+    """A zero of the averaged field and its Jacobian there, in physical time (the rates of a
+    phase-time system divided by its time_scale).
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        The equilibrium (or Newton's last iterate) [state units].
+    jacobian : numpy.ndarray
+        (n, n) [1/s] there.
+    residual : float
+        Largest |averaged field| there [state units per s].
+    iterations : int
+        Newton iterations.
+    converged : bool
+        Whether the residual fell below the tolerance.
+    note : str
+        Why not, if it did not.
+    """
 
     x: np.ndarray
     jacobian: np.ndarray
@@ -139,29 +277,59 @@ class AveragedEquilibrium:
 
 
 def averaged_equilibrium(system: PeriodicSystem, order: int = 2, x0=None, grid: CycleGrid | None = None,
-                         tol: float = 1e-11, max_iter: int = 20):
-    """Zero of Lambda_1 + ... + Lambda_order by damped Newton from x0 (default 0), and the Jacobian
-    there. It moves away from the zero of Lambda_1 when the forcing oscillates (DESIGN.md pitfall);
-    a truncated series may also have no zero near it, which is reported, not forced. A batched
-    system runs every member's Newton at once (each with its own line search and stop) and
-    returns a tuple of AveragedEquilibrium, one per member."""
+                         tol: float = 1e-11, max_iter: int = 20, *, start: AveragingTerms | None = None):
+    """The equilibrium of the order-k averaged system and its Jacobian there.
+
+    Damped Newton (halving line search) on Lambda_1 + ... + Lambda_order from x0. The
+    equilibrium moves away from the zero of Lambda_1 when the forcing oscillates (DESIGN.md
+    pitfall); a truncated series may have no zero near the start, which is reported (a stall
+    after three poor steps), not forced.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        The system (batched: every member's Newton at once, each with its own line search).
+    order : int
+        1, 2 or 3.
+    x0 : array_like, optional
+        Start (n,) or (B, n) [state units]; default 0.
+    grid : CycleGrid, optional
+        Quadrature (default ``system.cycle_grid()``).
+    tol : float
+        Stop when |residual| < tol max(1, |J1|) [1/s].
+    max_iter : int
+        Largest number of Newton iterations.
+    start : AveragingTerms, optional
+        The terms at x0 when the caller has them already (order <= 2), saving one evaluation.
+
+    Returns
+    -------
+    AveragedEquilibrium or tuple of AveragedEquilibrium
+        One per member for a batched system.
+
+    References
+    ----------
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001).
+    """
     grid = grid or system.cycle_grid()
     B = system.batch or 1
     n = system.dimension
     seconds = np.broadcast_to(np.asarray(system.time_scale, dtype=float), (B,))[:, None]
     x = np.zeros((B, n)) if x0 is None else np.broadcast_to(np.asarray(x0, dtype=float), (B, n)).copy()
 
-    def evaluate(point, jacobians=True):
+    def evaluate(point, jacobians=True, terms=None):
         """Residual (B, n) [physical units]; with ``jacobians`` also J (B, n, n) and |J1| (B,)."""
         arg = point if system.batch is not None else point[0]
-        terms = averaging_terms(system, arg, grid, third=order >= 3, jacobians=jacobians)
+        if terms is None:
+            terms = averaging_terms(system, arg, grid, third=order >= 3, jacobians=jacobians)
         r = np.reshape(terms.field(order), (B, n)) / seconds
         if not jacobians:
             return r, None, None
         J = terms.jacobian(order) if order <= 2 else averaged_jacobian(system, arg, order, grid)
         return r, np.reshape(J, (B, n, n)) / seconds[..., None], np.reshape(np.abs(terms.jacobian1), (B, -1)).max(axis=1)
 
-    r, J, j1 = evaluate(x)
+    reuse = start is not None and order <= 2 and np.array_equal(np.reshape(start.x, (B, n)), x)
+    r, J, j1 = evaluate(x, terms=start if reuse else None)
     scale = np.maximum(1.0, j1 / seconds[:, 0])
     size = np.abs(r).max(axis=1)
     active = np.ones(B, dtype=bool)
@@ -177,11 +345,15 @@ def averaged_equilibrium(system: PeriodicSystem, order: int = 2, x0=None, grid: 
         if not active.any():
             break
         step = np.zeros((B, n))
-        for b in np.flatnonzero(active):
-            try:
-                step[b] = np.linalg.solve(J[b], -r[b])
-            except np.linalg.LinAlgError:
-                active[b] = False
+        rows = np.flatnonzero(active)
+        try:                             # every member at once (the same LAPACK solve per member)
+            step[rows] = np.linalg.solve(J[rows], -r[rows][..., None])[..., 0]
+        except np.linalg.LinAlgError:    # a singular member: one at a time, dropping it
+            for b in rows:
+                try:
+                    step[b] = np.linalg.solve(J[b], -r[b])
+                except np.linalg.LinAlgError:
+                    active[b] = False
         lam = np.ones(B)
         accepted = np.zeros(B, dtype=bool)
         pending = active.copy()

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flapdyn.numerics.complex_step import probe, split
 from flapdyn.numerics.cycle_grid import CycleGrid
 from flapdyn.systems.periodic import PeriodicSystem
 
@@ -21,8 +22,19 @@ ONE_SIDED = 1e-9           # stage offset from the step ends, as a fraction of t
 
 
 def step_bounds(system: PeriodicSystem, steps: int) -> np.ndarray:
-    """steps + 1 step boundaries over [0, T]; each smooth piece between breakpoints gets a share
-    of the steps in proportion to its length (at least one)."""
+    """Step bounds of ``steps`` RK4 steps over one period of ``system``.
+
+    Returns
+    -------
+    numpy.ndarray
+        steps + 1 bounds over [0, T] [system time]; each smooth piece between breakpoints gets a
+        share of the steps in proportion to its length (at least one).
+
+    Raises
+    ------
+    ValueError
+        If there are fewer steps than smooth pieces.
+    """
     edges = CycleGrid.build(system.period, system.breakpoints, 1).edges
     lengths = np.diff(edges)
     if steps < len(lengths):
@@ -37,7 +49,8 @@ def step_bounds(system: PeriodicSystem, steps: int) -> np.ndarray:
 
 
 def stage_times(bounds: np.ndarray) -> np.ndarray:
-    """RK4 stage times, three per step: just after its start, its midpoint, just before its end."""
+    """RK4 stage times (3 N,) for step bounds (N + 1,) [system time], three per step: just after
+    its start, its midpoint, just before its end."""
     h = np.diff(bounds)
     eps = ONE_SIDED * h
     return np.stack([bounds[:-1] + eps, bounds[:-1] + 0.5 * h, bounds[1:] - eps], axis=1).ravel()
@@ -45,7 +58,19 @@ def stage_times(bounds: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Segments:
-    """One period's steps cut into S segments of m steps each (integrated side by side)."""
+    """One period's steps cut into S segments of m steps each (integrated side by side).
+
+    Attributes
+    ----------
+    bounds : numpy.ndarray
+        The step bounds (steps + 1,) [system time].
+    h : numpy.ndarray
+        Step lengths per segment (S, m).
+    first : numpy.ndarray
+        Index of each segment's first step (S,).
+    m : int
+        Steps per segment.
+    """
 
     bounds: np.ndarray      # (steps + 1,)
     h: np.ndarray           # (S, m) step lengths per segment
@@ -54,6 +79,8 @@ class Segments:
 
     @classmethod
     def build(cls, system: PeriodicSystem, steps: int, segments: int = 1) -> "Segments":
+        """``steps`` steps per period of ``system`` in ``segments`` segments (ValueError unless
+        segments divides steps)."""
         if steps % segments:
             raise ValueError(f"steps = {steps} (or half of the requested steps, for the convergence check) must be "
                              f"a multiple of the {segments} shooting segments")
@@ -62,6 +89,7 @@ class Segments:
         return cls(bounds, np.diff(bounds).reshape(segments, m), np.arange(segments) * m, m)
 
     def stage_times(self) -> np.ndarray:
+        """The RK4 stage times of every step (3 steps,)."""
         return stage_times(self.bounds)
 
     def segment(self, s: int) -> "Segments":
@@ -70,19 +98,80 @@ class Segments:
 
 
 def rk4_segments(f, x, seg: Segments, record: bool = False):
-    """Advance x (S, ..., n): segment s from its start over its m steps, all segments at once;
-    f(x, k) is the sampler (k: stage indices (S,)). With ``record`` also the states after every
-    step (a list of m + 1 arrays, the start first)."""
+    """Advance states through their segments by classical RK4, all segments at once.
+
+    Parameters
+    ----------
+    f : callable
+        The system's sampler ``f(x, k)`` (PeriodicSystem.sampler over ``seg.stage_times()``):
+        the field at states x (S, ..., n), row s at stage time index ``k[s]``.
+    x : numpy.ndarray
+        States (S, ..., n), row s at the start of segment s (real, or complex for complex-step
+        sensitivities); not modified.
+    seg : Segments
+        The segments and their steps.
+    record : bool
+        Also return the states after every step.
+
+    Returns
+    -------
+    numpy.ndarray or tuple
+        The states at the segment ends (S, ..., n); with ``record``, (end, path) where path is a
+        list of m + 1 arrays (the start first).
+    """
     path = [x] if record else None
     shape = (-1,) + (1,) * (x.ndim - 1)
+    half, sixth = 0.5 * seg.h, seg.h / 6.0
     for j in range(seg.m):
-        k = seg.first + j
+        k = 3 * (seg.first + j)
         hk = seg.h[:, j].reshape(shape)
-        k1 = f(x, 3 * k)
-        k2 = f(x + 0.5 * hk * k1, 3 * k + 1)
-        k3 = f(x + 0.5 * hk * k2, 3 * k + 1)
-        k4 = f(x + hk * k3, 3 * k + 2)
-        x = x + hk / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        h2 = half[:, j].reshape(shape)
+        k1 = f(x, k)
+        k2 = f(x + h2 * k1, k + 1)
+        k3 = f(x + h2 * k2, k + 1)
+        k4 = f(x + hk * k3, k + 2)
+        acc = k2 + k3              # then in place on the new array: fewer array calls
+        acc *= 2.0
+        acc += k1
+        acc += k4
+        acc *= sixth[:, j].reshape(shape)
+        x = x + acc
         if record:
             path.append(x)
     return (x, path) if record else x
+
+
+def step_jacobians(f, states, bounds) -> tuple[np.ndarray, np.ndarray]:
+    """One RK4 step from each of the states at the step bounds, all steps at once, with its
+    complex-step Jacobian (the exact derivative of the discrete step).
+
+    Parameters
+    ----------
+    f : callable
+        The sampler over ``stage_times(bounds)``.
+    states : numpy.ndarray
+        Real states (N, ..., n): row k at the start of step k (t = bounds[k]).
+    bounds : numpy.ndarray
+        The N + 1 step bounds [system time].
+
+    Returns
+    -------
+    ends : numpy.ndarray
+        The states after each step (N, ..., n).
+    jacobians : numpy.ndarray
+        d end_k / d start_k (N, ..., n, n).
+    """
+    N = len(bounds) - 1
+    seg = Segments(bounds, np.diff(bounds).reshape(N, 1), np.arange(N), 1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return split(rk4_segments(f, probe(states), seg))
+
+
+def chain_product(Ms: np.ndarray) -> np.ndarray:
+    """Ms[N-1] @ ... @ Ms[0] for Ms (N, ..., n, n) by pairwise products (log2 N array calls, no
+    loop over the N factors; the same product up to round-off)."""
+    while len(Ms) > 1:
+        pairs = Ms[1::2] @ Ms[0:len(Ms) - 1:2]
+        Ms = np.concatenate([pairs, Ms[-1:]]) if len(Ms) % 2 else pairs
+    return Ms[0]
+

@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from flapdyn.analysis.fixed_step import Segments, rk4_segments
+from flapdyn.analysis.fixed_step import Segments, chain_product, rk4_segments, stage_times, step_bounds, step_jacobians
 from flapdyn.numerics.complex_step import probe, split
 from flapdyn.systems.periodic import PeriodicSystem
 
@@ -32,21 +32,47 @@ MAX_STEPS = 3200           # automatic refinement stops here
 CONVERGENCE_TOL = 1e-6     # relative change of the multipliers between N / 2 and N steps
 
 
-def _linear_sampler(system: PeriodicSystem, x0, times):
-    """A(t) = dF/dx(x0, t) at the stage times as f(Phi, k) = A[k] @ Phi (complex step);
-    x0 (B, n), A (nt, B, n, n)."""
+def _jacobian_table(system: PeriodicSystem, x0, times) -> np.ndarray:
+    """A(t) = dF/dx(x0, t) (nt, B, n, n) at ``times`` by complex step of the sampler, x0 (B, n)."""
     f = system.sampler(times)
-    idx = np.arange(len(times))
     batch = probe(x0)                                                                           # (B, n + 1, n)
-    out = f(np.ascontiguousarray(np.broadcast_to(batch, (len(times),) + batch.shape)), idx)     # (nt, B, n + 1, n)
-    A = split(out)[1]                                                # A[t, b, i, j] = dF_i / dx_j
-    return lambda Phi, k: A[k] @ Phi
+    out = f(np.ascontiguousarray(np.broadcast_to(batch, (len(times),) + batch.shape)), np.arange(len(times)))
+    return split(out)[1]                                             # A[t, b, i, j] = dF_i / dx_j
 
 
 @dataclass(frozen=True)
 class FloquetResult:
-    """For a batched system every field has a leading batch axis (converged, change, note and the
-    steps of each member's result; newton_iterations is the largest over the batch)."""
+    """Floquet analysis of a periodic system: monodromy, multipliers and exponents.
+
+    For a batched system every field has a leading batch axis (also converged, change, note and
+    steps; newton_iterations is the largest over the batch).
+
+    Attributes
+    ----------
+    monodromy : numpy.ndarray
+        M (n, n): the linearized flow over one period.
+    multipliers : numpy.ndarray
+        mu = eig(M) (n,), by decreasing modulus.
+    exponents : numpy.ndarray
+        log(mu) / T (n,) [1 / system time; 1/s for a physical-time system], principal branch.
+    period : float
+        T [system time].
+    steps : int
+        RK4 steps per period of the result.
+    converged : bool
+        The multipliers changed by less than CONVERGENCE_TOL between N / 2 and N steps (and, for
+        an orbit, Newton converged).
+    change : float
+        That relative change.
+    state0 : numpy.ndarray, optional
+        Orbit (or fixed point) state at t = 0.
+    mean, peak_to_peak : numpy.ndarray, optional
+        Cycle mean and peak-to-peak of each state on the orbit.
+    newton_iterations : int
+        Newton shooting iterations (0 for the linear analysis).
+    note : str
+        Why a result is not to be trusted (empty otherwise).
+    """
 
     monodromy: np.ndarray
     multipliers: np.ndarray
@@ -63,12 +89,13 @@ class FloquetResult:
 
     @property
     def stable(self):
+        """Every |multiplier| below 1 (bool, or a (B,) array for a batch)."""
         out = np.all(np.abs(self.multipliers) < 1.0, axis=-1)
         return bool(out) if out.ndim == 0 else out
 
     def with_members(self, idx, other: "FloquetResult", note: str = "") -> "FloquetResult":
-        """This batched result with members ``idx`` replaced by the members of ``other`` (a batch
-        of len(idx)), their notes extended by ``note``."""
+        """This batched result with members ``idx`` (int array) replaced by the members of
+        ``other`` (a batch of len(idx)), their notes extended by ``note``; returns a new result."""
         idx = np.asarray(idx, dtype=int)
         fields = {}
         for name in ("monodromy", "multipliers", "exponents", "steps", "converged", "change", "state0", "mean",
@@ -84,8 +111,8 @@ class FloquetResult:
         return replace(self, newton_iterations=max(self.newton_iterations, other.newton_iterations), **fields)
 
     def member(self, b: int, time_scale: float = 1.0) -> "FloquetResult":
-        """Member b of a batched result as a single one, with its time in seconds (exponents
-        divided, the period multiplied by ``time_scale``, the seconds per unit of the system's time)."""
+        """Member b of a batched result as a single FloquetResult in seconds: exponents divided
+        and the period multiplied by ``time_scale`` [s per unit of the system's time]."""
         def pick(name):
             value = getattr(self, name)
             return None if value is None else np.asarray(value)[b]
@@ -127,8 +154,21 @@ def _spectrum(M: np.ndarray, T: float):
 
 
 def scale_rates(z, s):
-    """z / s for complex rates z and a real s (or array broadcasting against z), part by part: a
-    -inf real part (a multiplier that underflowed to 0) stays -inf + 0j instead of NaN."""
+    """Complex rates divided by a real scale, part by part.
+
+    Parameters
+    ----------
+    z : array_like
+        Complex rates [1 / system time].
+    s : float or array_like
+        Seconds per unit of system time, broadcasting against z.
+
+    Returns
+    -------
+    numpy.ndarray
+        z / s [1/s]; a -inf real part (a multiplier that underflowed to 0) stays -inf + 0j
+        instead of NaN.
+    """
     z = np.asarray(z, dtype=complex)
     return _from_parts(z.real / s, z.imag / s)
 
@@ -171,8 +211,9 @@ def _unbatch(system: PeriodicSystem, result: FloquetResult) -> FloquetResult:
 
 
 def shooting_segments(system: PeriodicSystem, steps: int, segments: int | None = None) -> int:
-    """Segments a period is cut into: ``segments``, else the system's own choice, else SEGMENTS,
-    reduced to the largest divisor of N / 2 (N and N / 2 steps are both integrated). The
+    """Number of shooting segments (int) for ``steps`` RK4 steps per period: ``segments``, else
+    the system's own choice, else SEGMENTS, reduced to the largest divisor of N / 2 (N and N / 2
+    steps are both integrated). The
     periodic orbit and the monodromy do not depend on it (the segments chain the same RK4 steps);
     the cost does: fewer, larger array calls where each stage is costly, fewer Newton unknowns
     where it is cheap."""
@@ -180,20 +221,61 @@ def shooting_segments(system: PeriodicSystem, steps: int, segments: int | None =
     return math.gcd(max(steps // 2, 1), wanted)
 
 
-def _linear_monodromy(system, x0, steps, segments) -> np.ndarray:
-    seg = Segments.build(system, steps, segments)
-    f = _linear_sampler(system, x0, seg.stage_times())
-    n = system.dimension
+def _linear_monodromy(system, x0, steps, segments=None) -> np.ndarray:
+    """Monodromy (B, n, n) of x' = A(t) x by the RK4 steps of the period: every step's propagator
+    P_k = I + h/6 (K1 + 2 K2 + 2 K3 + K4) at once (K1 = A1, K2 = A2 (I + h/2 K1), ...: RK4 applied
+    to the identity), then their product by pairs. The same matrix as stepping the identity through
+    the period, up to round-off; ``segments`` does not change it."""
+    bounds = step_bounds(system, steps)
+    A = _jacobian_table(system, x0, stage_times(bounds))
+    A1, A2, A3 = A[0::3], A[1::3], A[2::3]                             # (N, B, n, n)
+    h = np.diff(bounds).reshape(-1, 1, 1, 1)
+    eye = np.eye(A.shape[-1])
     with np.errstate(over="ignore", invalid="ignore"):    # an overflow is reported (OVERFLOW_NOTE)
-        Phi = rk4_segments(f, np.broadcast_to(np.eye(n), (segments, len(x0), n, n)).copy(), seg)
-        return _product(Phi)
+        K2 = A2 @ (eye + 0.5 * h * A1)
+        K3 = A2 @ (eye + 0.5 * h * K2)
+        K4 = A3 @ (eye + h * K3)
+        P = eye + h / 6.0 * (A1 + 2.0 * K2 + 2.0 * K3 + K4)
+        return chain_product(P)
 
 
 def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD,
                    segments: int | None = None, max_steps: int = MAX_STEPS) -> FloquetResult:
-    """Floquet analysis of the linear periodic system about the fixed point x0 (default 0). The
-    steps double (up to max_steps) until the N / 2 check passes (for every batch member; a member
-    keeps the first result that passed)."""
+    """Floquet analysis of the linear periodic system x' = A(t) x about a fixed point.
+
+    A(t) = dF/dx(x0, t) by complex step; the monodromy is the product of every RK4 step's
+    propagator (all steps computed at once). The steps double (up to ``max_steps``) until the
+    multipliers change by less than CONVERGENCE_TOL between N / 2 and N steps.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        The system (batched: every member at once).
+    x0 : array_like, optional
+        The fixed point (n,) or (B, n) [state units]; default 0 (the trim state of a hover system).
+    steps : int
+        RK4 steps per period to start with (even).
+    segments : int, optional
+        Accepted for symmetry with `periodic_orbit`; the result does not depend on it.
+    max_steps : int
+        Largest number of steps per period.
+
+    Returns
+    -------
+    FloquetResult
+        Exponents in 1 / system time (1/s for a physical-time system); a batched system gives
+        leading batch axes, each member keeping the first result that passed the check.
+
+    Warns
+    -----
+    RuntimeWarning
+        For a single system whose result did not converge (also in ``note``).
+
+    References
+    ----------
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001); Kiani 2020 thesis
+    (seed 004).
+    """
     x0 = _as_batch(system, x0)
     segments = shooting_segments(system, steps, segments)
     coarse = _eigvals(_linear_monodromy(system, x0, steps // 2, segments))
@@ -217,19 +299,60 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
 
 
 def _shoot(system, starts, seg: Segments, f, record=False):
-    """Integrate every segment from its start state (S, B, n) with complex-step sensitivities."""
+    """Integrate every segment from its start state (S, B, n) with complex-step sensitivities:
+    (ends (S, B, n), sens (S, B, n, n) = d end_s / d start_s, path), the path (with ``record``)
+    the complex probes after every step as one array (m + 1, S, B, n + 1, n)."""
     with np.errstate(over="ignore", invalid="ignore"):      # a Newton trial may leave the model's range
         out = rk4_segments(f, probe(starts), seg, record)
     end, path = out if record else (out, None)
-    ends, sens = split(end)                  # sens (S, B, n, n): d end_s / d start_s
-    return ends, sens, path
+    ends, sens = split(end)
+    return ends, sens, (np.stack(path) if record else None)
 
 
 def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD, segments: int | None = None,
                    tol: float = 1e-8, max_iter: int = 30, max_steps: int = MAX_STEPS, damped: bool = False) -> FloquetResult:
-    """Periodic orbit by Newton multiple shooting (see _shoot_orbit), with the steps doubled (up
-    to max_steps, each pass starting from the previous orbit) until the N / 2 check passes; a
-    batch member keeps the first result that passed (or its last)."""
+    """The periodic orbit x(t + T) = x(t) of the nonlinear system and its Floquet multipliers.
+
+    Newton multiple shooting on the RK4 flow (segments integrated side by side, sensitivities by
+    complex step), the monodromy from the segment sensitivities, and the steps doubled (each pass
+    starting from the previous orbit) until the multipliers change by less than
+    CONVERGENCE_TOL between N / 2 and N steps.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        The system (batched: every member at once; a member that converged stops moving).
+    x0 : array_like, optional
+        A state (n,) or (B, n) near the orbit at t = 0; default 0 (every segment starts at 0).
+    steps : int
+        RK4 steps per period to start with (even).
+    segments : int, optional
+        Shooting segments (default: the system's choice, else SEGMENTS).
+    tol : float
+        Newton stops when its step is below tol (1 + |x|).
+    max_iter : int
+        Largest number of Newton iterations per pass.
+    max_steps : int
+        Largest number of steps per period.
+    damped : bool
+        Backtracking on the closing error (keeps Newton near the start where a distant orbit
+        pulls); plain Newton otherwise.
+
+    Returns
+    -------
+    FloquetResult
+        With state0, mean and peak_to_peak of the orbit and newton_iterations; ``note`` says
+        when shooting did not converge or the integration overflowed.
+
+    Warns
+    -----
+    RuntimeWarning
+        For a single system whose multipliers did not converge with the steps.
+
+    References
+    ----------
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001).
+    """
     segments = shooting_segments(system, steps, segments)
     result, path = _shoot_orbit(system, _as_batch(system, x0), steps, segments, tol, max_iter, damped)
     retry = _needs_refinement(result)
@@ -285,6 +408,9 @@ def _solve_each(J: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return out, ok
 
 
+REUSE_TOL = 1e-12      # a last Newton step below this times (1 + |x|): its shooting serves the result
+
+
 def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: int, tol: float,
                  max_iter: int, damped: bool = False, guess=None) -> tuple[FloquetResult, tuple]:
     """Periodic orbit x(t + T) = x(t) by Newton multiple shooting from x0 (B, n) (0: every segment
@@ -293,7 +419,11 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
     convergence leaves the state accurate far below tol). ``damped``: backtracking on the closing
     error (_damped_step); plain Newton otherwise. ``guess``: (times, states (B, N + 1, n)) of an
     earlier orbit (a coarser pass), whose states at the segment starts start Newton. Returns the
-    result and the orbit's (times, states) at the step bounds."""
+    result and the orbit's (times, states) at the step bounds.
+
+    Where every member's last Newton step is below REUSE_TOL (1 + |x|), the shooting that gave it
+    serves the result (the path corrected to first order in the step by its own sensitivities;
+    the monodromy moves by a relative O(REUSE_TOL)) instead of one more shooting pass."""
     n, B = system.dimension, len(x0)
     seg = Segments.build(system, steps, segments)
     f = system.sampler(seg.stage_times())
@@ -308,18 +438,20 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
     failed = np.zeros(B, dtype=bool)
     step = np.full(B, np.inf)
     iterations = 0
-    ends = sens = r = size = None
+    ends = sens = r = size = path = shot_at = None
     for iterations in range(1, max_iter + 1):
         if ends is None:             # plain Newton shoots here; the damped step leaves its trial shooting
-            ends, sens, _ = _shoot(system, X, seg, f)
+            ends, sens, path = _shoot(system, X, seg, f, record=True)
+            shot_at = X
             r = ends - np.roll(X, -1, axis=0)                  # (S, B, n)
             size = _residual_size(r)
-        dX, solved = _solve_each(_newton_matrix(sens), -np.moveaxis(r, 0, 1).reshape(B, -1))
+        dX, solved = _solve_cyclic(sens, r)
         failed |= active & ~solved
         active &= solved
-        dX = np.moveaxis(np.where(active[:, None], dX, 0.0).reshape(B, segments, n), 1, 0)
+        dX = np.where(active[None, :, None], dX, 0.0)
         if damped:
-            X, ends, sens, r, size, lam = _damped_step(system, X, dX, ends, sens, r, size, active, seg, f)
+            X, ends, sens, r, size, lam, path = _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f)
+            shot_at = X
         else:
             X, lam, ends = X + dX, np.ones(B), None
         step = np.where(active, lam * np.max(np.abs(dX), axis=(0, 2)), step)
@@ -329,25 +461,55 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
         if not active.any():
             break
     X[:, failed] = 0.0
+    shift = np.zeros(B * n).reshape(B, n)
     for i in system.angles:              # the same orbit with its angles started in (-pi, pi]
-        X[..., i] -= 2 * np.pi * np.round(X[0, :, i] / (2 * np.pi))
+        shift[:, i] = 2 * np.pi * np.round(X[0, :, i] / (2 * np.pi))
+    X = X - shift
     note = np.array(["" if ok[b] else f"shooting did not converge in {iterations} Newton iterations (last step "
                      f"{step[b]:.2g})" for b in range(B)], dtype=object)
-    ends, sens, path = _shoot(system, X, seg, f, record=True)
+    moved = X - (shot_at - shift)                                        # (S, B, n) since the last shooting
+    if np.all(np.max(np.abs(moved), axis=(0, 2)) <= REUSE_TOL * (1.0 + np.max(np.abs(X), axis=(0, 2)))):
+        values, tangents = split(path)                                   # (m + 1, S, B, n), (..., n, n)
+        states = values + np.einsum("msbij,sbj->msbi", tangents, moved) - shift
+    else:
+        ends, sens, path = _shoot(system, X, seg, f, record=True)
+        states = path[..., 0, :].real
     with np.errstate(over="ignore", invalid="ignore"):    # an overflow is reported (OVERFLOW_NOTE)
         M = _product(sens)
     mu, lam = _spectrum(M, system.period)
-    seg_c = Segments.build(system, steps // 2, segments)
-    coarse = _product(_shoot(system, X, seg_c, system.sampler(seg_c.stage_times()))[1])
-    change = _relative_change(_eigvals(coarse), mu)
+    states = np.moveaxis(states, 0, 1)                                   # (S, m + 1, B, n)
+    orbit = np.concatenate([states[:, :-1].reshape(-1, B, n), states[-1:, -1]])   # (N + 1, B, n) at seg.bounds
+    change = _relative_change(_eigvals(_coarse_monodromy(system, X, orbit, seg, steps // 2, segments)), mu)
     note = _overflow_notes(M, steps, note)
-    states = np.stack([p[..., 0, :].real for p in path], axis=1)         # (S, m + 1, B, n)
     mean = np.einsum("sm,smbn->bn", seg.h / system.period, 0.5 * (states[:, :-1] + states[:, 1:]))
     p2p = states.max(axis=(0, 1)) - states.min(axis=(0, 1))
-    orbit = np.concatenate([states[:, :-1].reshape(-1, B, n), states[-1:, -1]])   # (N + 1, B, n) at seg.bounds
     result = FloquetResult(M, mu, lam, system.period, np.full(B, steps), ok & (change < CONVERGENCE_TOL), change,
                            state0=X[0], mean=mean, peak_to_peak=p2p, newton_iterations=iterations, note=note)
     return result, (seg.bounds, np.moveaxis(orbit, 0, 1))
+
+
+def _coarse_monodromy(system, X, orbit, seg: Segments, steps: int, segments: int) -> np.ndarray:
+    """The monodromy at ``steps`` (N / 2) steps per period about the orbit, for the convergence
+    check: where the coarse steps are pairs of the fine ones, the product of one coarse RK4 step's
+    Jacobian from every second state of the orbit (N + 1, B, n), all steps at once; otherwise
+    the coarse segments shot from the segment starts X."""
+    bounds = step_bounds(system, steps)
+    if len(seg.bounds) == 2 * len(bounds) - 1 and np.array_equal(seg.bounds[::2], bounds):
+        f = system.sampler(stage_times(bounds))
+        with np.errstate(over="ignore", invalid="ignore"):
+            return chain_product(step_jacobians(f, orbit[:-1:2], bounds)[1])
+    seg_c = Segments.build(system, steps, segments)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _product(_shoot(system, X, seg_c, system.sampler(seg_c.stage_times()))[1])
+
+
+def _solve_cyclic(sens: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Newton step dX (S, B, n) of multiple shooting, sens_s dX_s - dX_{s+1} = -r_s (cyclic),
+    as one batched dense solve of the (S n) system; members with a singular or non-finite system
+    get NaN and ok = False."""
+    S, B, n, _ = sens.shape
+    dX, solved = _solve_each(_newton_matrix(sens), -np.moveaxis(r, 0, 1).reshape(B, -1))
+    return np.moveaxis(dX.reshape(B, S, n), 1, 0), solved
 
 
 def _states_at(path, times) -> np.ndarray:
@@ -369,29 +531,30 @@ def _residual_size(r: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, np.inf)
 
 
-def _damped_step(system, X, dX, ends, sens, r, size, active, seg, f):
+def _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f):
     """Newton with backtracking: take X + lam dX with the largest lam in 1, 1/2, ... that lowers the
     closing error (after DAMPING_HALVINGS halvings the step is taken anyway), so that a step into
     the pull of a distant orbit (or over a near-neutral mode) is shortened. The trial shooting is
     the next iteration's, so an undamped step costs nothing extra. Returns the new state and its
-    shooting with each member's lam."""
+    shooting (ends, sens, r, size, each member's lam, path)."""
     B = X.shape[1]
     lam = np.ones(B)
     pending = active.copy()
     for attempt in range(DAMPING_HALVINGS + 1):
         trial = X + np.where(pending[:, None], lam[:, None], 0.0)[None] * dX
-        ends_t, sens_t, _ = _shoot(system, trial, seg, f)
+        ends_t, sens_t, path_t = _shoot(system, trial, seg, f, record=True)
         r_t = ends_t - np.roll(trial, -1, axis=0)
         size_t = _residual_size(r_t)
         floor = 1e-12 * (1.0 + np.max(np.abs(trial), axis=(0, 2)))       # round-off: nothing left to lower
         take = pending & ((size_t < size) | (size_t < floor) | (attempt == DAMPING_HALVINGS))
         X, ends, sens, r = _take(take, (trial, X), (ends_t, ends), (sens_t, sens), (r_t, r))
+        path = np.where(take.reshape(1, 1, -1, 1, 1), path_t, path)
         size = np.where(take, size_t, size)
         pending &= ~take
         if not pending.any():
             break
         lam = np.where(pending, 0.5 * lam, lam)
-    return X, ends, sens, r, size, lam
+    return X, ends, sens, r, size, lam, path
 
 
 def _take(take, *pairs):

@@ -6,7 +6,7 @@ nodes to any times (the same interpolant)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre
@@ -35,7 +35,21 @@ def _inverse_vandermonde(p: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class CycleGrid:
-    """Nodes t (N,), averaging weights (N,) summing to 1, period T, segment edges (S + 1,)."""
+    """Gauss-Legendre quadrature over one period, split into smooth segments.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Nodes (N,) [time units of the period].
+    weights : numpy.ndarray
+        Averaging weights (N,) summing to 1.
+    period : float
+        T.
+    edges : numpy.ndarray
+        Segment edges (S + 1,), from 0 to T.
+    nodes_per_segment : int
+        p, nodes per segment.
+    """
 
     t: np.ndarray
     weights: np.ndarray
@@ -45,9 +59,25 @@ class CycleGrid:
 
     @classmethod
     def build(cls, period: float, breakpoints=(), nodes_per_segment: int = 24, min_segments: int = 1) -> "CycleGrid":
-        """Segments from t = 0 to T split at the breakpoints (times in [0, T)), and further, evenly,
-        until there are at least ``min_segments``. The grid starts at t = 0, the time origin of the
-        system: running integrals (and so Lambda_2) depend on it."""
+        """The grid of a period split at the breakpoints.
+
+        Parameters
+        ----------
+        period : float
+            T.
+        breakpoints : sequence of float
+            Times in [0, T) where the integrand is not smooth.
+        nodes_per_segment : int
+            Gauss nodes per segment.
+        min_segments : int
+            Segments are halved (widest first) until there are at least this many.
+
+        Returns
+        -------
+        CycleGrid
+            Starting at t = 0, the time origin of the system: running integrals (and so
+            Lambda_2) depend on it.
+        """
         pts = np.mod(np.asarray(breakpoints, dtype=float), period)
         edges = np.unique(np.concatenate([[0.0], pts, [period]]))
         edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12 * period])]
@@ -62,8 +92,9 @@ class CycleGrid:
         return cls(t, wt, period, edges, nodes_per_segment)
 
     def mean(self, values: np.ndarray) -> np.ndarray:
-        """Cycle mean over the first axis (nodes)."""
-        return np.tensordot(self.weights, values, axes=(0, 0))
+        """Cycle mean over the first axis (nodes): values (N, ...) -> (...)."""
+        values = np.asarray(values)
+        return (self.weights @ values.reshape(len(self.weights), -1)).reshape(values.shape[1:])
 
     def interpolation(self, times) -> tuple[np.ndarray, np.ndarray]:
         """(L, idx): the degree p - 1 Legendre interpolant of each segment evaluated at ``times``
@@ -78,7 +109,8 @@ class CycleGrid:
         return legendre.legvander(s, p - 1) @ _inverse_vandermonde(p), idx
 
     def interpolate(self, values: np.ndarray, times) -> np.ndarray:
-        """values sampled at the nodes (first axis) evaluated at ``times`` (see interpolation)."""
+        """Values sampled at the nodes (first axis, (N, ...)) interpolated to ``times``: an array
+        (len(times), ...) (see interpolation)."""
         L, idx = self.interpolation(times)
         p = self.nodes_per_segment
         seg = values.reshape((-1, p, int(np.prod(values.shape[1:], dtype=int))))
@@ -89,13 +121,34 @@ class CycleGrid:
         return out.reshape((len(idx),) + values.shape[1:])
 
     def cumulative(self, values: np.ndarray) -> np.ndarray:
-        """int_0^{t_i} f dt at every node t_i, f sampled at the nodes
-        along the first axis; exact for f polynomial of degree < p on each segment."""
-        p = self.nodes_per_segment
-        seg = values.reshape((-1, p) + values.shape[1:])
-        half = 0.5 * np.diff(self.edges).reshape((-1,) + (1,) * (values.ndim))
-        within = np.einsum("ij,sj...->si...", _integration_matrix(p), seg) * half
-        totals = self.weights.reshape((-1, p) + (1,) * (values.ndim - 1)) * self.period
-        seg_total = np.einsum("sj...,sj...->s...", totals, seg)
-        offsets = np.concatenate([np.zeros((1,) + seg_total.shape[1:]), np.cumsum(seg_total, axis=0)[:-1]])
-        return (within + offsets[:, None]).reshape(values.shape)
+        """Running integrals int_0^{t_i} f dt at every node.
+
+        Parameters
+        ----------
+        values : numpy.ndarray
+            f sampled at the nodes along the first axis (N, ...).
+
+        Returns
+        -------
+        numpy.ndarray
+            The integrals, same shape [units of f times time], exact for f polynomial of degree
+            < p on each segment (spectral integration of the segment's Legendre interpolant).
+        """
+        values = np.asarray(values)
+        flat = values.reshape(len(self.t), -1)
+        return (self.cumulative_matrix @ flat).reshape(values.shape)
+
+    @cached_property
+    def cumulative_matrix(self) -> np.ndarray:
+        """C (N, N) with cumulative(f) = C @ f: the segments' spectral integration matrices on the
+        diagonal blocks, each earlier segment's quadrature weights (times T) below them."""
+        p, S = self.nodes_per_segment, len(self.edges) - 1
+        half = 0.5 * np.diff(self.edges)
+        totals = (self.weights * self.period).reshape(S, p)
+        C = np.zeros((S, p, S, p))
+        for s in range(S):
+            C[s, :, s, :] = _integration_matrix(p) * half[s]
+            C[s, :, :s, :] = totals[:s]
+        C = C.reshape(S * p, S * p)
+        C.flags.writeable = False
+        return C

@@ -15,6 +15,26 @@ from flapdyn.systems.hover import STATE_NAMES
 
 @dataclass(frozen=True)
 class AveragedSystem:
+    """The averaged, linearized hover dynamics of a flyer (seed 000 eqs 13-14, seed 001 eq. 2).
+
+    Attributes
+    ----------
+    matrix : numpy.ndarray
+        A (4, 4), state order u, w, q, theta [SI: 1/s, m/s, 1/(m s), m/s^2, ...].
+    eigenvalues : numpy.ndarray
+        eig(A) [1/s].
+    modes : list of Mode
+        The modes, named.
+    nondimensional_matrix : numpy.ndarray
+        A+ of seed 000 eq. 14 (eigenvalues lambda t_ref).
+    routh_hurwitz : dict
+        Characteristic polynomial, Routh first column and seed 000 eq. 17 terms.
+
+    References
+    ----------
+    Taha, Hajj & Nayfeh 2014, J. Guid. Control Dyn. 37:970 (seed 000).
+    """
+
     matrix: np.ndarray            # 4 x 4, state order u, w, q, theta (SI)
     eigenvalues: np.ndarray
     modes: list[Mode]
@@ -23,6 +43,7 @@ class AveragedSystem:
 
     @property
     def stable(self) -> bool:
+        """Every mode stable."""
         return all(m.stability == "stable" for m in self.modes)
 
 
@@ -63,6 +84,22 @@ def seed000_routh_terms(derivs: StabilityDerivatives) -> dict:
 
 
 def averaged_system(derivs: StabilityDerivatives) -> AveragedSystem:
+    """The averaged linear system of a flyer from its cycle-averaged derivatives.
+
+    Parameters
+    ----------
+    derivs : StabilityDerivatives
+        The flyer's stability derivatives at its trim state.
+
+    Returns
+    -------
+    AveragedSystem
+        Matrix, eigenvalues [1/s], modes, nondimensional matrix and Routh-Hurwitz terms.
+
+    References
+    ----------
+    Taha, Hajj & Nayfeh 2014, J. Guid. Control Dyn. 37:970 (seed 000), eqs 13-17.
+    """
     A = averaged_matrix(derivs)
     ref = derivs.reference()
     scales = [ref["U_ref"], ref["U_ref"], ref["U_ref"] / ref["c_ref"], 1.0]

@@ -26,6 +26,22 @@ DIMENSIONAL_UNITS = {"Xu": "1/s", "Xw": "1/s", "Xq": "m/s", "Zu": "1/s", "Zw": "
 
 @dataclass(frozen=True)
 class Analysis:
+    """Everything `flapdyn analyze` reports for one flyer with one load model.
+
+    Attributes
+    ----------
+    trim : TrimResult
+        The trim (SFTC / AFTC, seed 000) and the trimmed flyer.
+    derivatives : StabilityDerivatives
+        G(t), g0(t) by complex step and their cycle means.
+    averaged : AveragedSystem
+        The averaged linear system.
+    notes : tuple of str
+        Notes added by the caller or on numerical failure.
+    stability : StabilityReport or None
+        Every stability method side by side (None when not asked or not trimmed).
+    """
+
     trim: TrimResult
     derivatives: StabilityDerivatives
     averaged: AveragedSystem
@@ -34,6 +50,7 @@ class Analysis:
 
     @property
     def flyer(self) -> Flyer:
+        """The trimmed flyer."""
         return self.trim.flyer
 
     @property
@@ -85,6 +102,7 @@ class Analysis:
                                    eigenvalues=self.averaged.eigenvalues)
 
     def warnings(self) -> list[str]:
+        """Every warning of the analysis (inputs, trim, validity of averaging), once each."""
         out = list(self.notes) + self.flyer.wing.warnings() + self.trim.warnings() + plausibility_warnings(self.flyer)
         if not self.trim.success:
             out.append(self.trim.reason or "not trimmed")
@@ -92,6 +110,7 @@ class Analysis:
         return list(dict.fromkeys(out))
 
     def as_dict(self) -> dict:
+        """The analysis as a JSON-ready dictionary (what `flapdyn analyze --json` prints)."""
         derivs = derivatives_dict(self.derivatives)
         derivs["analytic_check"] = self.analytic_check()
         averaged = averaged_dict(self.averaged)
@@ -105,10 +124,48 @@ class Analysis:
 
 def analyze(subject, *, trim: str | None = None, trim_for=None, notes=(), stability: bool = True,
             third_order: bool = False, floquet_steps: int = STEPS_PER_PERIOD, aero: str = "linearized") -> Analysis:
-    """Trim a flyer with its own load model, or a load model's flyer (method and variables default
-    to the file's), compute G(t) by complex step, the cycle-averaged derivatives and the averaged
-    linear system at the trim state, and (``stability``) compare it with higher-order averaging and
-    Floquet analysis (studies.stability: the same code as parameter studies, a batch of one)."""
+    """Trim a flyer and analyse its stability by every method (what `flapdyn analyze` prints).
+
+    Trim, G(t) by complex step, the cycle-averaged derivatives and the averaged linear system at
+    the trim state, and (``stability``) second-order averaging and Floquet analysis of the
+    time-periodic system (studies.stability, the same code as parameter studies).
+
+    Parameters
+    ----------
+    subject : Flyer or LoadModel
+        A flyer with its own load model, or a load model and its flyer.
+    trim : str, optional
+        Trim method ("sftc", "aftc", "none"); default the file's.
+    trim_for : sequence of str, optional
+        Variables the trim solves for; default the file's.
+    notes : sequence of str
+        Notes to carry into the result.
+    stability : bool
+        Also every higher-order method (needs a trimmed flyer).
+    third_order : bool
+        Add third-order averaging.
+    floquet_steps : int
+        RK4 steps per period the Floquet analyses start with.
+    aero : {"linearized", "full"}
+        Loads of the time-periodic system.
+
+    Returns
+    -------
+    Analysis
+
+    Raises
+    ------
+    InputError
+        For invalid inputs.
+    NumericalFailure
+        If the trim or the derivatives fail numerically (a failure of higher-order averaging or
+        Floquet analysis is a note instead).
+
+    References
+    ----------
+    Taha, Hajj & Nayfeh 2014 (seed 000); Taha, Kiani, Hedrick & Greeter 2020 (seed 001); Taylor &
+    Thomas 2002 (seed 003).
+    """
     model = as_load_model(subject)
     try:
         result = trim_flyer(model, trim, trim_for)

@@ -31,6 +31,7 @@ from flapdyn.analysis.floquet import (MAX_STEPS, STEPS_PER_PERIOD, FloquetResult
                                      scale_rates)
 from flapdyn.analysis.modes import NEUTRAL_TOL, modes, name_vector
 from flapdyn.errors import InputError
+from flapdyn.numerics.cycle_grid import CycleGrid
 from flapdyn.studies.averaged import averaged_matrix
 from flapdyn.studies.derivatives import StabilityDerivatives
 from flapdyn.systems.hover import STATE_NAMES, hover_batch_system, shared_breakpoint_phases
@@ -45,7 +46,7 @@ ORBIT_TILT_LIMIT_DEG = 15.0   # or a pitch (mean or half swing) beyond this
 
 
 def failure_reason(exc: Exception) -> str:
-    """Plain words for a numerical exception from NumPy or SciPy."""
+    """Plain words (str) for a numerical exception ``exc`` from NumPy or SciPy."""
     text = str(exc)
     if "infs or NaNs" in text or "is NaN" in text or isinstance(exc, (OverflowError, FloatingPointError)):
         return f"the numbers overflowed or became undefined ({type(exc).__name__}: {text})"
@@ -54,6 +55,22 @@ def failure_reason(exc: Exception) -> str:
 
 @dataclass(frozen=True)
 class MethodVerdict:
+    """One method's answer for one flyer.
+
+    Attributes
+    ----------
+    key, label : str
+        Machine and human names of the method.
+    rates : numpy.ndarray or None
+        Eigenvalues or Floquet exponents [1/s]; None where the method gave no answer.
+    stable : bool or None
+        None: no answer.
+    dominant : str
+        Motion of the least stable mode.
+    note : str
+        Caveats.
+    """
+
     key: str
     label: str
     rates: np.ndarray | None     # eigenvalues or Floquet exponents [1/s]
@@ -64,6 +81,42 @@ class MethodVerdict:
 
 @dataclass(frozen=True)
 class StabilityReport:
+    """Every stability method for one flyer side by side, and the verdict.
+
+    Attributes
+    ----------
+    first_order : numpy.ndarray
+        d Lambda_1 / dx at the trim state (4, 4) [SI, 1/s rows of rates].
+    second_order : numpy.ndarray
+        d (Lambda_1 + Lambda_2) / dx at the trim state (4, 4).
+    pitch_stiffness : float
+        k_theta = -second_order[q, theta] [1/s^2].
+    pitch_stiffness_closed_form : float
+        Seed 001 eq. 10 [1/s^2] (NaN off level hover).
+    second_order_equilibrium, third_order_equilibrium : AveragedEquilibrium
+        The averaged systems' equilibria (third order only when asked, else None).
+    ltp : FloquetResult
+        Floquet of the linear periodic system about the trim state [1/s].
+    orbit : FloquetResult
+        Floquet of the true periodic orbit (the trusted method) [1/s].
+    frequency_ratio : float
+        2 pi f / fastest |eigenvalue| of direct averaging (averaging is trusted above ~10).
+    methods : tuple of MethodVerdict
+        Every method's answer.
+    reference_speed : float
+        U_ref [m/s], the scale of "far from hover".
+    where : str
+        "hover" or "trim" (forward flight).
+    aero : str
+        "linearized" or "full": the loads of the time-periodic system.
+
+    References
+    ----------
+    Taha, Hajj & Nayfeh 2014 (seed 000); Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot.
+    5:eabb1502 (seed 001); Taylor & Thomas 2002, J. Theor. Biol. (seed 003) for the validity of
+    averaging.
+    """
+
     first_order: np.ndarray              # d Lambda_1 / dx at hover
     second_order: np.ndarray             # d (Lambda_1 + Lambda_2) / dx at hover
     pitch_stiffness: float               # -second_order[q, theta] [1/s^2]
@@ -80,6 +133,7 @@ class StabilityReport:
 
     @property
     def trusted(self) -> MethodVerdict:
+        """The verdict of Floquet of the true periodic orbit."""
         return next(m for m in self.methods if m.key == TRUSTED)
 
     @property
@@ -89,6 +143,7 @@ class StabilityReport:
         return [m.label for m in self.methods if m.stable is not None and ref is not None and m.stable != ref]
 
     def verdict_text(self) -> str:
+        """The verdict in one paragraph: the trusted answer, which methods agree, the caveats."""
         t = self.trusted
         ratio = (f" The flapping frequency is {self.frequency_ratio:.1f} x the fastest averaged body mode"
                  + (" (below 10: averaging is not to be trusted here)." if self.frequency_ratio < 10 else "."))
@@ -138,19 +193,43 @@ def _answer(m: MethodVerdict) -> str:
     return f"{'stable' if m.stable else 'unstable'}, leading rate {lead:+.3g} 1/s"
 
 
-def pitch_stiffness_closed_form(model, grid, theta0: float = 0.0, seconds: float = 1.0) -> float:
-    """k_theta = (g / 2T) int_0^T [M_Vx(t) t - int_0^t M_Vx] dt, M_Vx = M_u cos theta0 + M_w sin theta0
-    (seed 001 eqs 9-10) [1/s^2], with the time origin of the flyer's kinematics, on the nodes of
-    ``grid`` (one period of a system's time, ``seconds`` per unit of it: 1 for the physical-time
-    system, the period for a phase-time one); ``model``: a load model or a flyer (its own model)."""
+def pitch_stiffness_closed_form(model, grid, theta0: float = 0.0, seconds: float = 1.0, G=None) -> float:
+    """The vibrational pitch stiffness in closed form (seed 001 eqs 9-10).
+
+    k_theta = (g / 2T) int_0^T [M_Vx(t) t - int_0^t M_Vx] dt, M_Vx = M_u cos theta0 + M_w sin theta0,
+    with the time origin of the flyer's kinematics.
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        The loads (a flyer stands for its own model).
+    grid : CycleGrid
+        Nodes over one period of a system's time.
+    theta0 : float
+        Body pitch [rad].
+    seconds : float
+        Seconds per unit of the grid's time (1 for physical time, the period for phase time).
+    G : numpy.ndarray, optional
+        G(t) (N, 3, 3) of the model on the grid's nodes, if already computed.
+
+    Returns
+    -------
+    float
+        k_theta [1/s^2].
+
+    References
+    ----------
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001), eqs 9-10.
+    """
     model = as_load_model(model)
-    _, G = derivative_series(model, grid.t * seconds)
+    if G is None:
+        _, G = derivative_series(model, grid.t * seconds)
     m_vx = G[:, 2, 0] * math.cos(theta0) + G[:, 2, 1] * math.sin(theta0)
     return 0.5 * model.flyer.environment.gravity * seconds * float(grid.mean(m_vx * grid.t - grid.cumulative(m_vx)))
 
 
 def sorted_rates(values) -> np.ndarray:
-    """Eigenvalues or exponents ordered by decreasing real part (then imaginary)."""
+    """Eigenvalues or exponents (..., n) ordered by decreasing real part (then imaginary)."""
     values = np.asarray(values)
     order = np.lexsort((-values.imag, -values.real), axis=-1)
     return np.take_along_axis(values, order, axis=-1)
@@ -231,6 +310,7 @@ class StabilityBatch:
     orbit: FloquetResult | None = None
     time_scale: np.ndarray | None = None  # (B,) periods [s]
     grid: object = None                   # the system's cycle grid (phase time)
+    grid_G: np.ndarray | None = None      # (B, N, 3, 3) G(t) on the grid's nodes
 
     def column(self, key: str) -> MethodColumn:
         return next(m for m in self.methods if m.key == key)
@@ -246,7 +326,8 @@ class StabilityBatch:
         f = self.models[b].flyer
         if not f.flight.hover or f.flight.body_angle:
             return math.nan
-        return pitch_stiffness_closed_form(self.models[b], self.grid, seconds=float(self.time_scale[b]))
+        return pitch_stiffness_closed_form(self.models[b], self.grid, seconds=float(self.time_scale[b]),
+                                           G=None if self.grid_G is None else self.grid_G[b])
 
     @property
     def disagreeing(self) -> np.ndarray:
@@ -272,17 +353,52 @@ class StabilityBatch:
 
 def stability_report(model, *, third_order: bool = False, steps: int = STEPS_PER_PERIOD,
                      aero: str = "linearized") -> StabilityReport:
-    """All methods for one (trimmed) flyer: a load model, or a flyer with its own model (a batch
-    of one of evaluate_stability). ``steps``: RK4 steps per period to start the Floquet analyses
-    with (they double until converged); ``aero``: the system's loads, "linearized" at the trim
-    state (seed 001 eq. 8) or "full"."""
+    """Every stability method for one trimmed flyer (a batch of one of `evaluate_stability`).
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        The trimmed flyer's loads (a flyer stands for its own model).
+    third_order : bool
+        Add third-order averaging at its equilibrium.
+    steps : int
+        RK4 steps per period the Floquet analyses start with (they double until converged).
+    aero : {"linearized", "full"}
+        The time-periodic system's loads: linearized at the trim state (seed 001 eq. 8) or full.
+
+    Returns
+    -------
+    StabilityReport
+
+    Raises
+    ------
+    InputError
+        For invalid options.
+    """
     options = StabilityOptions(aero=aero, steps=steps, third_order=third_order)
     return evaluate_stability([model], options).report(0)
 
 
 def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -> StabilityBatch:
-    """Every method for B (trimmed) flyers that share their breakpoint phases (load models, or
-    flyers with their own models), as array code over the batch (module docstring)."""
+    """Every stability method for B trimmed flyers at once, as array code over the batch.
+
+    Parameters
+    ----------
+    models : sequence of LoadModel or Flyer
+        Members sharing their breakpoint phases.
+    options : StabilityOptions
+        Level, loads, steps, third order, equilibrium search.
+
+    Returns
+    -------
+    StabilityBatch
+        Batch axis first; ``report(b)`` is member b's StabilityReport.
+
+    Raises
+    ------
+    InputError
+        If the members' breakpoint phases differ.
+    """
     models = tuple(as_load_model(m) for m in models)
     flyers = [m.flyer for m in models]
     shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
@@ -295,14 +411,16 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     ratio = 2 * math.pi * freq / np.abs(direct.rates).max(axis=1)
     if options.level == "averaged":
         return StabilityBatch(models, options, derivs, A1, ratio, (direct,))
-    system = hover_batch_system(models, options.aero)
+    grid = CycleGrid.build(1.0, shared_breakpoint_phases(flyers), 24, 2)   # the system's cycle_grid()
+    series = batch_derivative_series(models, grid.t)          # shared by the system and k_theta's closed form
+    system = hover_batch_system(models, options.aero, series=(grid.t,) + series)
     T = np.asarray(system.time_scale, dtype=float)
-    grid = system.cycle_grid()
-    A12 = averaging_terms(system, np.zeros((len(models), 4)), grid).jacobian(2) / T[:, None, None]
+    at_trim = averaging_terms(system, np.zeros((len(models), 4)), grid)      # also the equilibrium's start
+    A12 = at_trim.jacobian(2) / T[:, None, None]
     columns = [direct, _matrix_column("second_order_hover", f"second-order averaging at {where}", A12, scales)]
     eq2 = eq3 = None
     if options.equilibrium:
-        eq2 = averaged_equilibrium(system, 2, grid=grid)
+        eq2 = averaged_equilibrium(system, 2, grid=grid, start=at_trim)
         columns.append(_equilibrium_column("second_order_equilibrium", "second-order averaging at its equilibrium",
                                            eq2, scales))
     if options.third_order:
@@ -314,7 +432,8 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     columns.append(_floquet_column("floquet_ltp_hover", f"Floquet, linear periodic system about {where}", ltp, T,
                                    scales))
     columns.append(_floquet_column(TRUSTED, "Floquet of the true periodic orbit", orbit, T, scales))
-    return StabilityBatch(models, options, derivs, A1, ratio, tuple(columns), A12, eq2, eq3, ltp, orbit, T, grid)
+    return StabilityBatch(models, options, derivs, A1, ratio, tuple(columns), A12, eq2, eq3, ltp, orbit, T, grid,
+                          series[1])
 
 
 def _derivatives(models) -> tuple[StabilityDerivatives, ...]:
@@ -374,7 +493,8 @@ def _distance(orbit: FloquetResult, scales) -> np.ndarray:
 
 
 def nearest_orbits(models, system, options: StabilityOptions, scales) -> FloquetResult:
-    """The periodic orbits by plain Newton shooting from the trim state; members where it fails or
+    """The periodic orbits (a batched FloquetResult) by plain Newton shooting from the trim
+    state of ``system`` (the hover batch of ``models``); members where it fails or
     lands far from the trim (more than ORBIT_SPEED_LIMIT of U_ref or ORBIT_TILT_LIMIT_DEG in pitch,
     as in forward flight, where the forcing can pull Newton towards a distant orbit) are shot
     again by damped Newton, keeping the orbit nearer the trim state."""

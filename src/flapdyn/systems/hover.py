@@ -41,7 +41,8 @@ AERO_FORMS = ("linearized", "full")
 
 
 def hover_segments(aero: str) -> int:
-    """Shooting segments for Floquet (PeriodicSystem.segments; measured on the hawkmoth, one core).
+    """Shooting segments for Floquet (PeriodicSystem.segments) for ``aero`` ("linearized" or
+    "full"); returns an int. Measured on the hawkmoth, one core.
     Segments run side by side, so more of them mean fewer, larger array calls. A full-loads stage
     is a blade-element call on every state, whose cost grows with its size: 25 segments halve the
     time of 10 (50 are slower again). The linearized system keeps 10: for one flyer 50 would be
@@ -53,10 +54,24 @@ def hover_segments(aero: str) -> int:
 
 
 def rigid_body_rates(x, a, g, trim):
-    """d/dt [u, w, q, theta] of the rigid body at chi0 + x: x (..., 4) deviations from the trim
-    state, a (..., 3) aerodynamic loads per unit mass (X, Z) and pitch inertia (M), gravity g and
-    trim = (u0, w0, theta0), each broadcastable against x[..., 0] (seed 000 eq. 1). Written for
-    speed: the integrators call it at every stage."""
+    """Rates of the longitudinal rigid body (seed 000 eq. 1) at chi0 + x.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        Deviations (..., 4) from the trim state [m/s, m/s, rad/s, rad] (real or complex).
+    a : numpy.ndarray
+        Aerodynamic loads (..., 3): X/m, Z/m [m/s^2] and M/I_y [1/s^2].
+    g : float or numpy.ndarray
+        Gravity [m/s^2], broadcastable against x[..., 0].
+    trim : tuple
+        (u0, w0, theta0) of the trim state [m/s, m/s, rad], each broadcastable against x[..., 0].
+
+    Returns
+    -------
+    numpy.ndarray
+        d/dt (u, w, q, theta) (..., 4) [m/s^2, m/s^2, rad/s^2, rad/s].
+    """
     u0, w0, th0 = trim
     shape = x.shape if a.shape[:-1] == x.shape[:-1] else np.broadcast_shapes(x.shape, a.shape[:-1] + (4,))
     out = np.empty(shape, dtype=x.dtype if x.dtype == a.dtype else np.promote_types(x.dtype, a.dtype))
@@ -76,7 +91,35 @@ def _zero(v) -> bool:
 
 
 def hover_system(model, aero: str = "linearized") -> PeriodicSystem:
-    """One flyer's system in physical time; ``model``: a LoadModel, or a Flyer (its own model)."""
+    """The longitudinal hover (or trim) dynamics of one flyer as a PeriodicSystem in physical time.
+
+    The state is the deviation x = chi - chi0 = (u, w, q, theta) from the trim state; the field is
+    the rigid body of seed 000 eq. 1 (seed 001 eq. 7) with the wing loads of the model.
+
+    Parameters
+    ----------
+    model : LoadModel or Flyer
+        The loads (a flyer stands for its own load model).
+    aero : {"linearized", "full"}
+        "linearized": g0(t) + G(t) x at the trim state (seed 001 eq. 8, the system seed 001
+        averages); "full": the model's loads at the actual state.
+
+    Returns
+    -------
+    PeriodicSystem
+        Period 1/f [s], states ("u", "w", "q", "theta") [m/s, m/s, rad/s, rad], breakpoints of
+        the kinematics, theta an angle.
+
+    Raises
+    ------
+    InputError
+        For an unknown ``aero``.
+
+    References
+    ----------
+    Taha, Hajj & Nayfeh 2014, J. Guid. Control Dyn. 37:970 (seed 000); Taha, Kiani, Hedrick &
+    Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001).
+    """
     model = as_load_model(model)
     _check_aero(aero)
     k = model.flyer.kinematics
@@ -86,14 +129,37 @@ def hover_system(model, aero: str = "linearized") -> PeriodicSystem:
                           sampler_factory=field.sampler, angles=(3,), segments=hover_segments(aero))
 
 
-def hover_batch_system(models, aero: str = "linearized") -> PeriodicSystem:
-    """B flyers (load models, or flyers with their own models) as one system in phase time
-    (module docstring). The flyers must share their breakpoints as fractions of the period
-    (InputError otherwise)."""
+def hover_batch_system(models, aero: str = "linearized", *, series=None) -> PeriodicSystem:
+    """B flyers as one system in phase time s = t / T_b (period 1; module docstring).
+
+    Parameters
+    ----------
+    models : sequence of LoadModel or Flyer
+        The members (a flyer stands for its own load model).
+    aero : {"linearized", "full"}
+        As in `hover_system`.
+    series : tuple, optional
+        (phases, g0, G) from ``batch_derivative_series`` of the same models, already computed by
+        the caller; the linearized field then uses it at those phases.
+
+    Returns
+    -------
+    PeriodicSystem
+        batch = B, field T_b F_b(x, s T_b), time_scale the periods T_b [s].
+
+    Raises
+    ------
+    InputError
+        If the flyers' breakpoints differ as fractions of the period, or for an unknown ``aero``.
+    """
     models = tuple(as_load_model(m) for m in models)
     _check_aero(aero)
     exact = shared_breakpoint_phases([m.flyer for m in models])
     field = _Field(models, aero, batched=True)
+    if series is not None:
+        t, g0, G = series
+        t = np.asarray(t, dtype=float)
+        field._cache[(t.shape, t.tobytes())] = (g0, G)
     return PeriodicSystem(rhs=field.rhs, period=1.0, state_names=STATE_NAMES, breakpoints=exact,
                           name=f"hover batch of {len(models)}:{aero}", sampler_factory=field.sampler,
                           batch=len(models), time_scale=field.periods, angles=(3,),
@@ -101,8 +167,22 @@ def hover_batch_system(models, aero: str = "linearized") -> PeriodicSystem:
 
 
 def shared_breakpoint_phases(flyers) -> tuple:
-    """The breakpoints of the flyers' kinematics as fractions of the period, which a batch must
-    share (InputError otherwise): members are integrated and averaged on one phase grid."""
+    """The breakpoints shared by a batch of flyers, as fractions of the period.
+
+    Parameters
+    ----------
+    flyers : sequence of Flyer
+
+    Returns
+    -------
+    tuple of float
+        Breakpoint phases in [0, 1).
+
+    Raises
+    ------
+    InputError
+        If the flyers' breakpoint phases differ (members share one phase grid).
+    """
     kin = [f.kinematics for f in flyers]
     if len({tuple(np.round(k.breakpoints() / k.period, 9)) for k in kin}) > 1:
         raise InputError("batch", len(kin), "flyers of one batch must have the same breakpoint phases")
@@ -211,28 +291,52 @@ class _Field:
         return base, Gt
 
     def _linear_sampler(self, base, Gt):
-        if len(self.g) == 1:                 # one flyer (or a batch of one): (S, [1,] ..., 4), a matrix product
-            g, trim, scale = self._members(0, 1)
-            base, Gt = base[:, 0], Gt[:, 0]
-            batched = self.batched
+        """The linearized field at the stage times: the tables come pre-multiplied by the members'
+        time scale (and, for complex states, pre-cast), so that a stage is a few array calls."""
+        single = len(self.g) == 1
+        g, (u0, w0, th0), scale = self._members(0, 1) if single else self._members(1, 3)   # (1, B, 1) columns
+        if single:
+            scale = scale if self.batched else 1.0
+            base, Gt = base[:, 0], Gt[:, 0]                   # (nt, 3), (nt, 3, 3)
+            tables = {np.dtype(float): (scale * base, scale * Gt)}
+        else:
+            scale = scale[..., 0]
+            tables = {np.dtype(float): (scale[..., None] * base[:, :, None, :],
+                                        scale[..., None, None] * Gt[:, :, None])}
+        gs = g * scale
 
-            def f(x, k):
-                xs = x.reshape(len(k), -1, x.shape[-1])
-                a = xs[..., :3] @ Gt[k] + base[k][:, None, :]
-                out = rigid_body_rates(xs, a, g, trim)
-                if batched:
-                    out *= scale
-                return out.reshape(x.shape)
-            return f
+        def lookup(dtype):
+            if dtype not in tables:
+                tables[dtype] = tuple(v.astype(dtype) for v in tables[np.dtype(float)])
+            return tables[dtype]
 
         def f(x, k):
-            """x (S, B, ..., 4): elementwise products, faster than a stack of tiny matrix products
-            over many flyers."""
-            xs = x.reshape(len(k), len(self.g), -1, x.shape[-1])
-            Gk = Gt[k][:, :, None]                                       # (S, B, 1, 3, 3)
-            a = (xs[..., 0, None] * Gk[..., 0, :] + xs[..., 1, None] * Gk[..., 1, :]
-                 + xs[..., 2, None] * Gk[..., 2, :] + base[k][:, :, None, :])
-            return self._rates(xs, a, axis=1).reshape(x.shape)
+            """x (S, [B,] ..., 4), row s at times[k[s]]: the rigid body with the tabulated loads."""
+            b_k, G_k = lookup(np.result_type(x.dtype, float))
+            if single:
+                xs = x.reshape(len(k), -1, x.shape[-1])
+                out = np.empty(xs.shape, dtype=b_k.dtype)
+                a = out[..., :3]
+                np.matmul(xs[..., :3], G_k[k], out=a)
+                a += b_k[k][:, None, :]
+                qs = xs[..., 2] * scale
+            else:                            # elementwise: faster than many tiny matrix products
+                xs = x.reshape(len(k), len(self.g), -1, x.shape[-1])
+                Gk = G_k[k]                                                  # (S, B, 1, 3, 3)
+                out = np.empty(xs.shape, dtype=b_k.dtype)
+                a = out[..., :3]
+                np.multiply(xs[..., 0, None], Gk[..., 0, :], out=a)
+                a += xs[..., 1, None] * Gk[..., 1, :]
+                a += xs[..., 2, None] * Gk[..., 2, :]
+                a += b_k[k]
+                qs = xs[..., 2] * scale
+            u = xs[..., 0] if _zero(u0) else u0 + xs[..., 0]
+            w = xs[..., 1] if _zero(w0) else w0 + xs[..., 1]
+            th = xs[..., 3] if _zero(th0) else th0 + xs[..., 3]
+            out[..., 0] -= qs * w + gs * np.sin(th)
+            out[..., 1] += qs * u + gs * np.cos(th)
+            out[..., 3] = qs
+            return out.reshape(x.shape)
         return f
 
     def _kinematics(self, times):

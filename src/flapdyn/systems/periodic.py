@@ -20,6 +20,37 @@ import numpy as np
 
 @dataclass(frozen=True)
 class PeriodicSystem:
+    """A time-periodic vector field x' = F(x, t) with F(x, t + T) = F(x, t).
+
+    The object every analysis (averaging, Floquet, simulation) works on.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(x, t)``: x (..., n) (real or complex, for complex-step derivatives) and t (nt,)
+        [system time] give F (..., nt, n); a batched system takes x (B, ..., n) and gives
+        (B, ..., nt, n).
+    period : float
+        T [system time: s, or the phase for a batch in phase time].
+    state_names : tuple of str
+        Names of the n states.
+    breakpoints : tuple of float
+        Times in [0, T) where F is not smooth in t (quadrature and integrators split there).
+    name : str
+        A label.
+    sampler_factory : callable, optional
+        ``sampler_factory(times)`` -> f(x, k), a fast vectorized field at tabulated stage times
+        (see `sampler`).
+    batch : int, optional
+        B systems stacked (same period and breakpoints); results get a leading batch axis.
+    angles : tuple of int
+        States that enter F only through sin and cos (defined modulo 2 pi).
+    time_scale : float or numpy.ndarray
+        Seconds per unit of system time (per batch member): rates are divided by it.
+    segments : int, optional
+        Shooting segments for Floquet analysis (None: its default).
+    """
+
     rhs: Callable[[np.ndarray, np.ndarray], np.ndarray]
     period: float
     state_names: tuple[str, ...]
@@ -33,9 +64,20 @@ class PeriodicSystem:
                                           # sampler call is costly, since the segments run side by side
 
     def sampler(self, times) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
-        """f(x, k) for fixed-step integrators: k is an index array of shape (S,), x has shape
-        (S, ..., n), and row s is F(x[s], times[k[s]]). Systems whose time dependence can be
-        tabulated (e.g. precomputed loads) supply a fast vectorized ``sampler_factory``."""
+        """The field at fixed stage times, for fixed-step integrators.
+
+        Parameters
+        ----------
+        times : array_like
+            The stage times [system time].
+
+        Returns
+        -------
+        callable
+            ``f(x, k)``: x (S, ..., n), k integer indices (S,); row s is F(x[s], times[k[s]]),
+            a new array. Systems whose time dependence can be tabulated supply a fast
+            ``sampler_factory``; otherwise rhs is called once per row.
+        """
         times = np.asarray(times, dtype=float)
         if self.sampler_factory is not None:
             return self.sampler_factory(times)
@@ -46,10 +88,24 @@ class PeriodicSystem:
 
     @property
     def dimension(self) -> int:
+        """Number of states n."""
         return len(self.state_names)
 
     def cycle_grid(self, nodes_per_segment: int = 24, min_segments: int = 2):
-        """Gauss quadrature over one period split at the breakpoints (see numerics.cycle_grid)."""
+        """Gauss quadrature over one period split at the breakpoints.
+
+        Parameters
+        ----------
+        nodes_per_segment : int
+            Gauss-Legendre nodes per smooth piece.
+        min_segments : int
+            Pieces are split evenly until there are at least this many.
+
+        Returns
+        -------
+        CycleGrid
+            Nodes, weights and running integrals over one period (numerics.cycle_grid).
+        """
         from flapdyn.numerics.cycle_grid import CycleGrid
 
         return CycleGrid.build(self.period, self.breakpoints, nodes_per_segment, min_segments)
