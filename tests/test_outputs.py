@@ -80,3 +80,24 @@ def test_prepare_folder_creates_missing_parents_only_when_asked(tmp_path):
     with pytest.raises(InputError, match="exists and is not a folder"):
         prepare_folder(tmp_path / "file", "--out")
     assert not prepare_folder(tmp_path / "c", "--out", create=False).exists()
+
+
+def test_a_failed_html_report_write_is_one_line_and_the_report_is_kept(tmp_path, monkeypatch, capsys):
+    """`--html` follows the same policy: the report goes to a temporary folder, exit code 2."""
+    from flapdyn.interfaces.cli import main
+
+    target = tmp_path / "report.html"
+
+    def full_disk(src, dst):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(os, "replace", full_disk)
+    code = main(["analyze", "--no-floquet", "--html", str(target)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert err.startswith(f"flapdyn: error: --html = '{target}': could not be written (No space left on device); "
+                          "the result is kept in ")
+    kept = Path(err.strip().rsplit(" in ", 1)[1])
+    assert kept.name == "report.html" and kept.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert list(tmp_path.iterdir()) == []
+    kept.unlink()
+    kept.parent.rmdir()

@@ -52,6 +52,10 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--time-varying", action="store_true",
                    help="with --json: add G(t) and g0(t) on the cycle quadrature nodes (derivatives.time_varying)")
     a.add_argument("--json", action="store_true", help="print one JSON object instead of the report")
+    a.add_argument("--html", metavar="FILE.html",
+                   help="also write the report as one self-contained HTML file (figures embedded, no scripts, no "
+                        "network access; readable on a phone and in print) with the command and version that made it")
+    a.add_argument("--overwrite", action="store_true", help="replace an existing --html file")
 
     s = sub.add_parser("species", help="list the built-in flyer data, print one, or write a starter flyer file",
                        description="List the flyer files shipped with flapdyn (name, species, description), print "
@@ -101,6 +105,7 @@ def main(argv=None) -> int:
     args = None
     try:
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)    # the command line, for reports (--html)
         if args.command is None:
             parser.print_help()
             return 0
@@ -158,13 +163,23 @@ def cmd_analyze(args) -> int:
 
     if args.time_varying and not args.json:
         raise UsageError("--time-varying adds series to the JSON output: use it with --json")
+    from flapdyn.interfaces.outputs import prepare_output
+    from flapdyn.interfaces.html_report import HTML_SUFFIXES
+
+    html = prepare_output(args.html, "--html", HTML_SUFFIXES, overwrite=args.overwrite)     # before the work
     flyer, method, solve, notes = prepare_flyer(args)
     an = analyze(flyer, trim=method, trim_for=solve or None, notes=notes, stability=not args.no_floquet,
                  third_order=args.third_order, floquet_steps=args.floquet_steps, aero=args.aero)
     if method != "none" and not an.trim.success:
         raise_trim_failure(an.trim)
+    if html is not None:
+        from flapdyn.interfaces.html_report import analysis_html, write_html
+
+        html = write_html(html, analysis_html(an, argv=getattr(args, "argv", None)))
     if args.json:
         out = an.as_dict()
+        if html is not None:
+            out["html"] = str(html)
         if args.time_varying:
             out["derivatives"]["time_varying"] = time_varying_dict(an.derivatives)
         if args.statespace:
@@ -177,6 +192,8 @@ def cmd_analyze(args) -> int:
         if args.statespace:
             print("\npython-control StateSpace (inputs: force/moment disturbances per unit mass / inertia)")
             print(_statespace_text(an))
+        if html is not None:
+            print(f"HTML report: {html}")
     return 0
 
 

@@ -622,6 +622,258 @@ def _budget_items(result) -> tuple[list[str], list[float]]:
 
 
 # --------------------------------------------------------------------------------------------
+# stability of one analysis: rates of every method, Floquet multipliers, mode shapes
+
+# method key -> (marker, colour, size); the trusted method stands out
+METHOD_STYLES = {"direct_averaging": ("s", "C0", 6), "second_order_hover": ("o", "C2", 6),
+                 "second_order_equilibrium": ("D", "C8", 5), "third_order_equilibrium": ("P", "C4", 7),
+                 "floquet_ltp_hover": ("^", "C1", 7), "floquet_periodic_orbit": ("*", "C3", 11)}
+
+
+@dataclass
+class StabilityArtists:
+    """What :func:`plot_rates` or :func:`plot_multipliers` drew: ``points[method key]`` (one
+    Line2D of markers per method), ``unit_circle`` (multipliers only) and the legend."""
+
+    figure: object
+    ax: object
+    points: dict
+    unit_circle: object = None
+    legend: object = None
+
+
+def _method_rates(analysis) -> list[tuple[str, str, np.ndarray]]:
+    """(key, label, rates [1/s]) of every method that gave rates; direct averaging alone when the
+    analysis has no stability report."""
+    if analysis.stability is None:
+        return [("direct_averaging", "direct averaging", np.asarray(analysis.averaged.eigenvalues, dtype=complex))]
+    return [(m.key, m.label, np.asarray(m.rates, dtype=complex)) for m in analysis.stability.methods
+            if m.rates is not None]
+
+
+def _axes(ax, figsize):
+    if ax is not None:
+        return ax.figure, ax
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return fig, ax
+
+
+def plot_rates(analysis, ax=None, *, legend: bool = True) -> StabilityArtists:
+    """The rates of every stability method in the complex plane: eigenvalues of the averaged
+    systems (direct, second-order at hover and at its equilibrium, third-order) and Floquet
+    exponents (linear periodic system about hover, true periodic orbit, the trusted one drawn as
+    large stars). Right of the imaginary axis is unstable.
+
+    Parameters
+    ----------
+    analysis : flapdyn.studies.report.Analysis
+        Computed by :func:`flapdyn.studies.report.analyze`; without its stability report only
+        the direct-averaging eigenvalues are drawn.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    legend : bool
+        Draw a legend naming the methods.
+
+    Returns
+    -------
+    StabilityArtists
+        The figure, the axes and one marker line per method key.
+    """
+    fig, ax = _axes(ax, (6.0, 4.8))
+    points = {}
+    for key, label, rates in _method_rates(analysis):
+        marker, color, size = METHOD_STYLES.get(key, ("o", "0.3", 6))
+        filled = key in ("direct_averaging", "floquet_periodic_orbit")
+        (points[key],) = ax.plot(rates.real, rates.imag, marker, ls="none", ms=size, color=color,
+                                 mfc=color if filled else "none", mew=1.3, label=label, zorder=3)
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    lo, hi = ax.get_xlim()
+    hi = max(hi, 0.08 * (hi - lo))
+    ax.axvspan(0.0, hi, color="C3", alpha=0.06, lw=0)         # the unstable half-plane
+    ax.set_xlim(lo, hi)
+    ax.set_xlabel(r"Re $\lambda$ [1/s]")
+    ax.set_ylabel(r"Im $\lambda$ [rad/s]")
+    ax.set_title("Eigenvalues and Floquet exponents (right of the axis: unstable)", fontsize="medium")
+    leg = (ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=2, frameon=False)
+           if legend and points else None)
+    return StabilityArtists(fig, ax, points, legend=leg)
+
+
+def plot_multipliers(analysis, ax=None, *, legend: bool = True, averaged: bool = True) -> StabilityArtists:
+    """Floquet multipliers with the unit circle (outside it: unstable): those of the linear
+    periodic system about hover and of the true periodic orbit and, with ``averaged``, the
+    multipliers exp(lambda T) that the averaged systems' eigenvalues imply over one wingbeat T
+    (open markers).
+
+    Parameters
+    ----------
+    analysis : flapdyn.studies.report.Analysis
+        With its stability report (``analyze(..., stability=True)``).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    legend : bool
+        Draw a legend naming the methods.
+    averaged : bool
+        Also draw exp(lambda T) of the averaged methods.
+
+    Returns
+    -------
+    StabilityArtists
+        The figure, the axes, one marker line per method key and the unit circle.
+
+    Raises
+    ------
+    InputError
+        When the analysis has no stability report.
+    """
+    st = analysis.stability
+    if st is None:
+        raise InputError("analysis", "no stability report", "Floquet multipliers need analyze(..., stability=True)")
+    fig, ax = _axes(ax, (4.8, 5.2))
+    T = float(st.orbit.period)
+    points, drawn = {}, []
+    for m in st.methods:
+        if m.rates is None:
+            continue
+        if m.key == "floquet_ltp_hover":
+            mu, label = np.asarray(st.ltp.multipliers), m.label
+        elif m.key == "floquet_periodic_orbit":
+            mu, label = np.asarray(st.orbit.multipliers), m.label
+        elif averaged:
+            mu, label = np.exp(np.asarray(m.rates, dtype=complex) * T), rf"{m.label}: $e^{{\lambda T}}$"
+        else:
+            continue
+        drawn.append((m.key, label, np.asarray(mu, dtype=complex)))
+    angle = np.linspace(0.0, 2 * math.pi, 721)
+    (circle,) = ax.plot(np.cos(angle), np.sin(angle), color="k", lw=0.9, label="unit circle")
+    for key, label, mu in drawn:
+        points[key] = _multiplier_markers(ax, key, mu, label)
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    ax.axvline(0.0, color="0.6", lw=0.5)
+    ax.set_aspect("equal", adjustable="datalim")
+    every = np.concatenate([mu for _, _, mu in drawn]) if drawn else np.zeros(0, complex)
+    zoomed = _zoom_on(ax, every)
+    if zoomed:                      # the whole circle in a corner, the points where they are
+        inset = ax.inset_axes([0.02, 0.02, 0.3, 0.3])
+        inset.plot(np.cos(angle), np.sin(angle), color="k", lw=0.7)
+        for key, _, mu in drawn:
+            _multiplier_markers(inset, key, mu, None, scale=0.5)
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        inset.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.4", lw=0.6)
+        inset.set_xlim(-1.15 * max(1, np.abs(every).max()), 1.15 * max(1, np.abs(every).max()))
+        inset.set_ylim(inset.get_xlim())
+        inset.set_aspect("equal")
+        inset.set_xticks([])
+        inset.set_yticks([])
+        inset.set_facecolor((1, 1, 1, 0.85))
+    ax.set_xlabel(r"Re $\mu$")
+    ax.set_ylabel(r"Im $\mu$")
+    ax.set_title(f"Floquet multipliers over one wingbeat (T = {T * 1e3:.3g} ms)" + (", zoomed" if zoomed else ""),
+                 fontsize="medium")
+    leg = (ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=1, frameon=False)
+           if legend and points else None)
+    return StabilityArtists(fig, ax, points, circle, leg)
+
+
+def _multiplier_markers(ax, key, mu, label, scale: float = 1.0):
+    marker, color, size = METHOD_STYLES.get(key, ("o", "0.3", 6))
+    filled = key.startswith("floquet")
+    (line,) = ax.plot(mu.real, mu.imag, marker, ls="none", ms=size * scale, color=color,
+                      mfc=color if filled else "none", mew=1.3 * scale, label=label, zorder=3)
+    return line
+
+
+def _zoom_on(ax, mu) -> bool:
+    """Zoom onto the multipliers when they crowd a small part of the circle (the usual case:
+    all of them near +1); the unit circle's arc through them stays visible."""
+    if mu.size == 0 or not np.all(np.isfinite(mu)):
+        return False
+    x0, x1, y0, y1 = mu.real.min(), mu.real.max(), mu.imag.min(), mu.imag.max()
+    x0, x1 = min(x0, 1.0), max(x1, 1.0)            # keep the point +1 of the circle in view
+    span = max(x1 - x0, y1 - y0, 0.2)
+    if span > 1.2:
+        return False
+    cx, cy, half = 0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.62 * span
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_aspect("equal", adjustable="box")
+    return True
+
+
+def plot_mode_shape(mode, ax=None, *, state_names=("u", "w", "q", "theta"), title: str | None = None) -> dict:
+    """A phasor diagram of one mode shape: each state's component of the eigenvector as an arrow
+    (length its magnitude, angle its phase) on polar axes.
+
+    Parameters
+    ----------
+    mode : flapdyn.analysis.modes.Mode
+        Its ``eigenvector`` is in scaled states (u / U_ref, w / U_ref, q c / U_ref, theta [rad]),
+        largest component 1.
+    ax : matplotlib.projections.polar.PolarAxes, optional
+        Polar axes to draw on (default: a new figure).
+    state_names : sequence of str
+        The states' labels.
+    title : str, optional
+        Axes title (default: the eigenvalue [1/s] and the motion).
+
+    Returns
+    -------
+    dict
+        ``{state: annotation artist}``.
+    """
+    if ax is None:
+        plt = _pyplot()
+        fig = plt.figure(figsize=(3.2, 3.4), layout="constrained")
+        ax = fig.add_subplot(projection="polar")
+    v = np.asarray(mode.eigenvector, dtype=complex)
+    arrows = {}
+    for i, (name, z) in enumerate(zip(state_names, v)):
+        color = f"C{i}"
+        arrows[name] = ax.annotate("", xy=(np.angle(z), abs(z)), xytext=(0.0, 0.0),
+                                   arrowprops=dict(arrowstyle="-|>", color=color, lw=1.6))
+        if abs(z) > 0.02:
+            ax.text(np.angle(z), abs(z) + 0.12, _STATE_SYMBOLS.get(name, name), color=color, ha="center",
+                    va="center", fontsize="small")
+    ax.set_ylim(0.0, 1.25)
+    ax.set_yticks([0.5, 1.0])
+    ax.set_yticklabels([])
+    ax.tick_params(labelsize="x-small")
+    lam = mode.eigenvalue
+    if title is None:
+        text = (f"{lam.real:.4g} ± {abs(lam.imag):.4g}i" if mode.is_oscillatory else f"{lam.real:.4g}")
+        title = f"{text} 1/s\n{mode.motion}"
+    ax.set_title(title, fontsize="small")
+    return arrows
+
+
+_STATE_SYMBOLS = {"u": r"$u$", "w": r"$w$", "q": r"$q$", "theta": r"$\theta$"}
+
+
+def figure_for_modes(analysis):
+    """Phasor diagrams (:func:`plot_mode_shape`) of every mode of the averaged system, side by
+    side, least stable first.
+
+    Parameters
+    ----------
+    analysis : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _pyplot()
+    modes = analysis.averaged.modes
+    fig = plt.figure(figsize=(2.7 * max(len(modes), 1), 3.3), layout="constrained")
+    for i, m in enumerate(modes):
+        plot_mode_shape(m, fig.add_subplot(1, len(modes), i + 1, projection="polar"))
+    fig.suptitle("Mode shapes of the averaged system (u, w / U_ref; q c / U_ref; theta in rad; largest 1)",
+                 fontsize="medium")
+    return fig
+
+
+# --------------------------------------------------------------------------------------------
 # files
 
 

@@ -1,6 +1,6 @@
-"""`flapdyn simulate [FLYER] [flyer options] [--theta0-deg ..] ... [--out FILE.nc] [--plot FILE.png]`:
-the nonlinear time-periodic response of a (trimmed) flyer to a disturbance (studies.simulation),
-saved as NetCDF and drawn on request."""
+"""`flapdyn simulate [FLYER] [flyer options] [--theta0-deg ..] ... [--out FILE.nc] [--plot FILE.png]
+[--html FILE.html]`: the nonlinear time-periodic response of a (trimmed) flyer to a disturbance
+(studies.simulation), saved as NetCDF, drawn and reported as one HTML file on request."""
 
 from __future__ import annotations
 
@@ -39,7 +39,10 @@ def add_parser(sub):
     m.add_argument("--no-averaged", action="store_true", help="skip the averaged-system responses")
     m.add_argument("--out", metavar="FILE.nc", help="write the xarray Dataset to NetCDF")
     m.add_argument("--plot", metavar="FILE.png|pdf", help="write the time-history figure")
-    m.add_argument("--overwrite", action="store_true", help="replace an existing --out or --plot file")
+    m.add_argument("--html", metavar="FILE.html",
+                   help="write the report as one self-contained HTML file (the figure embedded, no scripts, no "
+                        "network access) with the command and version that made it")
+    m.add_argument("--overwrite", action="store_true", help="replace an existing --out, --plot or --html file")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     return m
 
@@ -61,6 +64,9 @@ def run(args) -> int:
                          f"--theta-limit-deg = {args.theta_limit_deg:g} deg")
     out = prepare_output(args.out, "--out", (".nc",), overwrite=args.overwrite)       # before the work
     plot = prepare_output(args.plot, "--plot", (".png", ".pdf"), overwrite=args.overwrite)
+    from flapdyn.interfaces.html_report import HTML_SUFFIXES
+
+    html = prepare_output(args.html, "--html", HTML_SUFFIXES, overwrite=args.overwrite)
     flyer, method, solve, _ = prepare_flyer(args)
     tr = trim(flyer, method, solve or None, sensitivity=False)
     if method != "none" and not tr.success:
@@ -68,10 +74,10 @@ def run(args) -> int:
     d = disturbance(args.u0, args.w0, args.q0_deg, args.theta0_deg)
     with warnings.catch_warnings(), np.errstate(all="ignore"):   # a diverging run is a reported result
         warnings.simplefilter("ignore", RuntimeWarning)
-        return _run_simulation(args, flyer, tr, d, np, out, plot)
+        return _run_simulation(args, flyer, tr, d, np, out, plot, html)
 
 
-def _run_simulation(args, flyer, tr, d, np, out, plot) -> int:
+def _run_simulation(args, flyer, tr, d, np, out, plot, html=None) -> int:
     from flapdyn.studies.simulation import averaged_tracking, classify_runs, cycle_means, simulate_flyer
 
     ds = simulate_flyer(tr.model, d, cycles=args.cycles, about=args.about, steps_per_period=args.steps_per_period,
@@ -79,10 +85,13 @@ def _run_simulation(args, flyer, tr, d, np, out, plot) -> int:
                         averaged=not args.no_averaged, progress=True, trim=tr)
     if out is not None:
         write_output(out, ds.to_netcdf, "--out")
-    if plot is not None:
-        from flapdyn.interfaces.plots import figure_for_simulation
+    figure = None
+    if plot is not None or html is not None:
+        from flapdyn.interfaces.plots import figure_for_simulation, save_figure
 
-        write_output(plot, lambda tmp: figure_for_simulation(ds, tmp), "--plot")
+        figure = figure_for_simulation(ds).figure
+    if plot is not None:
+        write_output(plot, lambda tmp: save_figure(figure, tmp), "--plot")
     means = cycle_means(ds)
     run = classify_runs(ds)[0]
     finite = np.flatnonzero(np.isfinite(ds["theta"].values[0]))
@@ -111,39 +120,97 @@ def _run_simulation(args, flyer, tr, d, np, out, plot) -> int:
                "cycle_means": {s: means[s].values[0].tolist() for s in ("u", "w", "q", "theta", "V_x")},
                "averaged_vs_full": averaged_tracking(ds), "loads": tr.model.describe(),
                "aero": args.aero, "units": {"u": "m/s", "w": "m/s", "q": "rad/s", "theta": "rad", "V_x": "m/s"},
-               "out": args.out, "plot": args.plot}
+               "out": args.out, "plot": args.plot, "html": args.html}
+    rows = cycle_mean_rows(means, args.cycles)
+    lines = report_lines(args, summary, ds, tr, run, rows)
+    if html is not None:
+        from flapdyn.interfaces.html_report import simulation_html, write_html
+
+        write_html(html, simulation_html(summary, lines, ds, tr, argv=getattr(args, "argv", None), cycle_rows=rows,
+                                         figure=figure))
+    elif figure is not None:
+        from flapdyn.interfaces.plots import _pyplot
+
+        _pyplot().close(figure)
     if args.json:
         print(json.dumps(finite_or_null(summary), indent=2))
         return 0
-    print(f"flapdyn simulate: {flyer.name}, disturbance u0 {args.u0:g} m/s, w0 {args.w0:g} m/s, "
-          f"q0 {args.q0_deg:g} deg/s, theta0 {args.theta0_deg:g} deg added to the {ds.attrs['about']} at t = 0")
-    print(f"  {args.cycles} wingbeats, {ds.attrs['method']} ({args.steps_per_period} steps per wingbeat), loads "
-          f"{tr.model.name} ({args.aero})")
+    print("\n".join(lines))
+    return 0
+
+
+def cycle_mean_rows(means, cycles: int) -> list[tuple[str, str, str, str, str]]:
+    """The cycle means the report shows (the first five wingbeats, the middle and the last one),
+    formatted.
+
+    Parameters
+    ----------
+    means : xarray.Dataset
+        studies.simulation.cycle_means of the run (SI).
+    cycles : int
+        Wingbeats simulated.
+
+    Returns
+    -------
+    list of tuple of str
+        (cycle, u [m/s], w [m/s], q [deg/s], theta [deg]) per row shown.
+    """
+    import numpy as np
+
+    out = []
+    for k in sorted(set(list(range(min(cycles, 5))) + [cycles // 2, cycles - 1])):
+        row = [means[s].values[0, k] for s in ("u", "w", "q", "theta")]
+        out.append((str(k), f"{row[0]:.4g}", f"{row[1]:.4g}", f"{np.degrees(row[2]):.4g}", f"{np.degrees(row[3]):.4g}"))
+    return out
+
+
+def report_lines(args, summary: dict, ds, tr, run, rows) -> list[str]:
+    """The terminal report of `flapdyn simulate` (also the run section of its HTML report).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The command's options (disturbance, cycles, outputs).
+    summary : dict
+        The JSON summary of the run.
+    ds : xarray.Dataset
+        The simulation.
+    tr : flapdyn.studies.trim.TrimResult
+    run : studies.simulation run classification (classify_runs)
+    rows : sequence of tuple of str
+        :func:`cycle_mean_rows`.
+
+    Returns
+    -------
+    list of str
+    """
+    out = [f"flapdyn simulate: {summary['flyer']}, disturbance u0 {args.u0:g} m/s, w0 {args.w0:g} m/s, "
+           f"q0 {args.q0_deg:g} deg/s, theta0 {args.theta0_deg:g} deg added to the {ds.attrs['about']} at t = 0",
+           f"  {args.cycles} wingbeats, {ds.attrs['method']} ({args.steps_per_period} steps per wingbeat), loads "
+           f"{tr.model.name} ({args.aero})"]
     if summary["note"]:
-        print(f"  note: {summary['note']}")
+        out.append(f"  note: {summary['note']}")
     for note in summary["load_model_range_notes"]:
-        print(f"  note: {note}")
-    print(f"  status: {run.headline()}")
+        out.append(f"  note: {note}")
+    out.append(f"  status: {run.headline()}")
     if run.status != "diverged":
-        print(f"    why: {run.reason}")
+        out.append(f"    why: {run.reason}")
     if math.isfinite(run.growth_rate):
-        print(f"  growth rate of the deviation from the periodic orbit: {run.rate_text()}, {run.growth_rate_note}"
-              + (f"; the orbit's Floquet exponent: {run.floquet_text()}" if run.floquet_text() else ""))
+        out.append(f"  growth rate of the deviation from the periodic orbit: {run.rate_text()}, {run.growth_rate_note}"
+                   + (f"; the orbit's Floquet exponent: {run.floquet_text()}" if run.floquet_text() else ""))
     else:
         hint = (f"; the orbit's Floquet exponent is {run.floquet_text()} (a smaller disturbance, e.g. --theta0-deg 1 "
                 "over 40 wingbeats, measures it)") if run.floquet_text() and "linear range" in run.growth_rate_note else ""
-        print(f"  growth rate: not fitted: {run.growth_rate_note}{hint}")
+        out.append(f"  growth rate: not fitted: {run.growth_rate_note}{hint}")
     for name, label in (("averaged_lambda1", "direct averaging"), ("averaged_lambda2", "second-order averaging")):
         track = summary["averaged_vs_full"][name]
         if track:
-            print(f"  {label} vs the full response at t = kT: theta differs by up to "
-                  f"{track['max_theta_difference_deg'][0]:.3g} deg")
-    print(f"  {'cycle':>5} {'u [m/s]':>10} {'w [m/s]':>10} {'q [deg/s]':>10} {'theta [deg]':>12}   (cycle means)")
-    n = args.cycles
-    for k in sorted(set(list(range(min(n, 5))) + [n // 2, n - 1])):
-        row = [means[s].values[0, k] for s in ("u", "w", "q", "theta")]
-        print(f"  {k:>5} {row[0]:>10.4g} {row[1]:>10.4g} {np.degrees(row[2]):>10.4g} {np.degrees(row[3]):>12.4g}")
-    for label, path in (("data", args.out), ("figure", args.plot)):
+            out.append(f"  {label} vs the full response at t = kT: theta differs by up to "
+                       f"{track['max_theta_difference_deg'][0]:.3g} deg")
+    out.append(f"  {'cycle':>5} {'u [m/s]':>10} {'w [m/s]':>10} {'q [deg/s]':>10} {'theta [deg]':>12}   (cycle means)")
+    for k, u, w, q, theta in rows:
+        out.append(f"  {k:>5} {u:>10} {w:>10} {q:>10} {theta:>12}")
+    for label, path in (("data", args.out), ("figure", args.plot), ("report", args.html)):
         if path:
-            print(f"  {label}: {path}")
-    return 0
+            out.append(f"  {label}: {path}")
+    return out

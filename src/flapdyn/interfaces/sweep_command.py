@@ -1,6 +1,6 @@
 """`flapdyn sweep [FLYER] --grid F=.. | --zip F=.. | --random F=.. --samples N [--seed S]
 [--set F=VALUE] [--trim ..] [--trim-for ..] [--level averaged|full] [--floquet-steps N] --out DIR.zarr
-[--netcdf FILE.nc] [--plot FILE.png] [--chunk N] [--workers N] [--scheduler ADDRESS] [--overwrite] [--no-progress]
+[--netcdf FILE.nc] [--plot FILE.png] [--html FILE.html] [--chunk N] [--workers N] [--scheduler ADDRESS] [--overwrite] [--no-progress]
 [--json] [--list-fields]`: a parameter study of any numeric flyer field on dask.distributed,
 written incrementally to Zarr (studies.sweep.runner); the same command again resumes an
 interrupted study.
@@ -81,6 +81,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     s.add_argument("--netcdf", metavar="FILE.nc", help="also write the finished study to NetCDF")
     s.add_argument("--plot", metavar="FILE.png|pdf", help="root locus (grid) or parameter locus (zip, random) of the "
                    "direct-averaging eigenvalues along the first swept parameter")
+    s.add_argument("--html", metavar="FILE.html",
+                   help="write a summary page of the study as one self-contained HTML file (design, status, "
+                        "stable fractions, the --plot figure embedded, the command and version that made it)")
     s.add_argument("--chunk", type=int, metavar="N",
                    help="points per task (default 256 for --level averaged, 64 for full)")
     s.add_argument("--workers", type=int, metavar="N",
@@ -89,7 +92,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="run on an existing dask cluster (e.g. tcp://10.0.0.5:8786; default: $DASK_SCHEDULER_ADDRESS, "
                         "else a local cluster)")
     s.add_argument("--overwrite", action="store_true", help="replace an existing store (computing it again) instead "
-                   "of resuming it, and existing --netcdf and --plot files")
+                   "of resuming it, and existing --netcdf, --plot and --html files")
     s.add_argument("--no-progress", action="store_true", help="no progress bar (there is none when stderr is not a "
                    "terminal)")
     s.add_argument("--json", action="store_true", help="print one JSON object (the summary) instead of the table")
@@ -128,6 +131,7 @@ def _check_args(args) -> None:
     prepare_folder(out, "--out", create=False)      # writable (the store itself checks what is in it)
     args.netcdf = prepare_output(args.netcdf, "--netcdf", (".nc",), overwrite=args.overwrite)
     args.plot = prepare_output(args.plot, "--plot", (".png", ".pdf"), overwrite=args.overwrite)
+    args.html = prepare_output(args.html, "--html", (".html", ".htm"), overwrite=args.overwrite)
     if args.chunk is None:
         args.chunk = DEFAULT_CHUNK[args.level]
     if args.chunk < 1 or args.chunk > 10**6:
@@ -282,16 +286,35 @@ def run(args) -> int:
     out["netcdf"] = None
     if args.netcdf is not None:     # the store holds the results: a failed export loses nothing
         out["netcdf"] = str(write_output(args.netcdf, lambda tmp: to_netcdf(summary.store, tmp), "--netcdf"))
-    if args.plot is not None:
+    figure = figure_note = None
+    if args.plot is not None or args.html is not None:
         from flapdyn.interfaces.plots import save_figure
         from flapdyn.interfaces.study_plots import figure_for_sweep
         from flapdyn.studies.sweep.runner import open_sweep
 
-        figure = figure_for_sweep(open_sweep(summary.store).load())
+        try:
+            figure = figure_for_sweep(open_sweep(summary.store).load())
+        except InputError as exc:
+            if args.plot is not None:
+                raise
+            figure_note = f"no root locus: {exc.allowed}"      # the HTML page goes on without it
+    if args.plot is not None:
         out["figure"] = str(write_output(args.plot, lambda tmp: save_figure(figure, tmp), "--plot"))
     out["options"] = {"trim": args.trim, "trim_for": list(options.trim_for) if options.trim_for else None,
                       "level": args.level, "floquet_steps": args.floquet_steps, "aero": args.aero}
-    out["loads"] = load_model(template.base).describe()
+    model = load_model(template.base)
+    out["loads"] = model.describe()
+    if args.html is not None:
+        from flapdyn.interfaces.html_report import sweep_html, write_html
+
+        out["html"] = str(args.html)
+        page = sweep_html(out, render(out).splitlines(), flyer=template.base, model=model, figure=figure,
+                          ranges=design_ranges(design), argv=getattr(args, "argv", None), note=figure_note)
+        write_html(args.html, page)
+    elif figure is not None:
+        from flapdyn.interfaces.plots import _pyplot
+
+        _pyplot().close(figure)
     if args.json:
         print(json.dumps(finite_or_null(out), indent=2))
     else:
@@ -356,6 +379,8 @@ def render(s: dict) -> str:
         lines.append(f"  netcdf     {s['netcdf']}")
     if s.get("figure"):
         lines.append(f"  figure     {s['figure']}")
+    if s.get("html"):
+        lines.append(f"  report     {s['html']}")
     lines.append(f"  open with  xarray.open_zarr({s['store']!r}) or "
                  f"flapdyn.studies.sweep.runner.open_sweep({s['store']!r})")
     return "\n".join(lines) + "\n"

@@ -1,4 +1,9 @@
-"""Plain-text terminal report of an Analysis (compute first, render second)."""
+"""Plain-text terminal report of an Analysis (compute first, render second).
+
+The sections are built from public row and line functions (``flyer_rows``, ``trim_lines``,
+``derivative_rows``, ``mode_rows``, ``method_rows``, ...) that return the formatted strings; the
+HTML report (interfaces.html_report) lays out the same strings, so both show the same numbers.
+"""
 
 from __future__ import annotations
 
@@ -18,30 +23,59 @@ def render(an: Analysis) -> str:
     lines = [f"flapdyn analyze: {f.name}" + (f" - {f.description}" if f.description else "")]
     if f.sources.get("file"):
         lines.append(f"  data file: {f.sources['file']}")
-    lines += ["", *_flyer_lines(an), "", *_trim_lines(an), "", *_derivative_lines(an), "",
-              *_matrix_lines(an), "", *_mode_lines(an), "", *_routh_lines(an), "", *_verdict_lines(an)]
+    lines += ["", *_flyer_lines(an), "", *trim_lines(an.trim), "", *_derivative_lines(an), "",
+              *_matrix_lines(an), "", *_mode_lines(an), "", *routh_lines(an), "", *_verdict_lines(an)]
     if an.stability is not None:
         lines += ["", *_comparison_lines(an)]
     return "\n".join(lines) + "\n"
 
 
 def _flyer_lines(an: Analysis) -> list[str]:
-    f = an.flyer
-    w, b, k = f.wing, f.body, f.kinematics
-    return ["Flyer",
-            f"  wing        R {w.length * 1e3:.2f} mm, S {w.area * 1e6:.1f} mm^2 (one wing), mean chord "
-            f"{w.mean_chord * 1e3:.2f} mm, AR {w.aspect_ratio:.3f}, {w.chord_law.describe()}, "
-            f"C_La {w.lift_slope:.3f} /rad",
-            f"  body        m {b.mass * 1e3:.4g} g, I_y {b.pitch_inertia * 1e7:.4g} g cm^2, x_h "
-            f"{b.hinge_offset * 1e3:.3g} mm, hinge at {b.hinge_chord_fraction * 100:.3g} % chord "
-            f"(dx = {b.cp_offset:+.3g} chord behind the quarter chord)",
-            f"  kinematics  {k.describe()}",
-            f"  air         rho {f.environment.air_density:.4g} kg/m^3, g {f.environment.gravity:.4g} m/s^2",
-            f"  loads       {an.model.summary()}"]
+    return ["Flyer", *(f"  {label:<11} {text}" for label, text in flyer_rows(an.flyer, an.model))]
 
 
-def _trim_lines(an: Analysis) -> list[str]:
-    tr = an.trim
+def flyer_rows(flyer, model) -> list[tuple[str, str]]:
+    """(label, text) rows describing the flyer: wing, body, kinematics, air and the load model.
+
+    Parameters
+    ----------
+    flyer : flapdyn.models.flyer.Flyer
+        The (trimmed) flyer.
+    model : load model
+        The load model bound to it (its ``summary()`` is shown).
+
+    Returns
+    -------
+    list of (str, str)
+        Labels ``wing``, ``body``, ``kinematics``, ``air``, ``loads`` and their formatted text.
+    """
+    w, b, k = flyer.wing, flyer.body, flyer.kinematics
+    return [("wing", f"R {w.length * 1e3:.2f} mm, S {w.area * 1e6:.1f} mm^2 (one wing), mean chord "
+                     f"{w.mean_chord * 1e3:.2f} mm, AR {w.aspect_ratio:.3f}, {w.chord_law.describe()}, "
+                     f"C_La {w.lift_slope:.3f} /rad"),
+            ("body", f"m {b.mass * 1e3:.4g} g, I_y {b.pitch_inertia * 1e7:.4g} g cm^2, x_h "
+                     f"{b.hinge_offset * 1e3:.3g} mm, hinge at {b.hinge_chord_fraction * 100:.3g} % chord "
+                     f"(dx = {b.cp_offset:+.3g} chord behind the quarter chord)"),
+            ("kinematics", k.describe()),
+            ("air", f"rho {flyer.environment.air_density:.4g} kg/m^3, g {flyer.environment.gravity:.4g} m/s^2"),
+            ("loads", model.summary())]
+
+
+def trim_lines(tr) -> list[str]:
+    """The trim section: a heading line, then indented detail lines.
+
+    Parameters
+    ----------
+    tr : flapdyn.studies.trim.TrimResult
+        The trim (or the flyer analysed as given, method ``none``).
+
+    Returns
+    -------
+    list of str
+        Heading (method, solved variables, balanced or not), alpha_m [deg], amplitude [deg],
+        offset [deg], f [Hz], mean lift / weight, the solved values and their sensitivity to air
+        density.
+    """
     k = tr.flyer.kinematics
     state = "balanced" if tr.success else "NOT balanced"
     head = (f"Trim ({tr.method.upper()}, solved for {', '.join(tr.solved_for)}): {state}" if tr.method != "none"
@@ -68,19 +102,52 @@ def _trim_lines(an: Analysis) -> list[str]:
 
 
 def _derivative_lines(an: Analysis) -> list[str]:
-    d = an.derivatives
-    dim, nd = d.dimensional(), d.nondimensional()
-    ref = d.reference()
     out = ["Cycle-averaged stability derivatives",
            f"  {'':4} {'dimensional':>14}  {'unit':<8} {'nondimensional':>15}"]
-    for name in NAMES:
-        out.append(f"  {name:4} {_clean(dim, name):>14.5g}  {DIMENSIONAL_UNITS[name]:<8} {_clean(nd, name):>15.5g}")
-    out.append(f"  dimensional = Jacobian entries (X_u = (1/m) dX/du, M_u = (1/I_y) dM/du, ...); nondimensional: "
-               f"seed 000 eq. 14 with U_ref = {ref['U_ref']:.4g} m/s (mean speed at r2), c_ref = "
-               f"{ref['c_ref'] * 1e3:.4g} mm")
+    for name, dim, unit, nd in derivative_rows(an):
+        out.append(f"  {name:4} {dim:>14}  {unit:<8} {nd:>15}")
+    return out + [f"  {line}" for line in derivative_notes(an)]
+
+
+def derivative_rows(an: Analysis) -> list[tuple[str, str, str, str]]:
+    """The cycle-averaged stability derivatives as formatted strings.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of (str, str, str, str)
+        (name, dimensional value, its unit, nondimensional value) per derivative in the order
+        Xu, Xw, Xq, Zu, Zw, Zq, Mu, Mw, Mq; dimensional values are the Jacobian entries (SI: 1/s,
+        m/s or 1/(m s)), nondimensional ones follow seed 000 eq. 14; round-off (below 1e-10 of the
+        largest entry of the row) is shown as 0.
+    """
+    d = an.derivatives
+    dim, nd = d.dimensional(), d.nondimensional()
+    return [(name, f"{_clean(dim, name):.5g}", DIMENSIONAL_UNITS[name], f"{_clean(nd, name):.5g}") for name in NAMES]
+
+
+def derivative_notes(an: Analysis) -> list[str]:
+    """The conventions of the derivatives (U_ref [m/s], c_ref [mm]) and the analytic check.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of str
+        One or two sentences.
+    """
+    ref = an.derivatives.reference()
+    out = [f"dimensional = Jacobian entries (X_u = (1/m) dX/du, M_u = (1/I_y) dM/du, ...); nondimensional: "
+           f"seed 000 eq. 14 with U_ref = {ref['U_ref']:.4g} m/s (mean speed at r2), c_ref = "
+           f"{ref['c_ref'] * 1e3:.4g} mm"]
     check = an.analytic_check()
     if check["applicable"]:
-        out.append(f"  check: the analytic G(t) of seed 000 eq. 7 (corrected, docs/validation.md) agrees with the "
+        out.append(f"check: the analytic G(t) of seed 000 eq. 7 (corrected, docs/validation.md) agrees with the "
                    f"complex step to {check['max_relative_difference']:.1e}")
     return out
 
@@ -92,19 +159,58 @@ def _clean(values: dict, name: str) -> float:
 
 
 def _matrix_lines(an: Analysis) -> list[str]:
-    A = an.averaged.matrix.copy()
-    A[np.abs(A) < ROUND_OFF * np.abs(A).max(axis=1, keepdims=True)] = 0.0
     out = ["Averaged linear system d/dt [u, w, q, theta] = A [u, w, q, theta] (SI)"]
     out.append("  " + " ".join(f"{s:>10}" for s in STATE_LABELS))
-    for row, s in zip(A, STATE_LABELS):
-        out.append("  " + " ".join(f"{v:>10.4g}" for v in row) + f"   d{s}/dt")
+    for row, s in zip(matrix_rows(an), STATE_LABELS):
+        out.append("  " + " ".join(f"{v:>10}" for v in row) + f"   d{s}/dt")
     return out
+
+
+def matrix_rows(an: Analysis) -> list[list[str]]:
+    """The averaged system matrix A (SI, state [u, w, q, theta]) as rows of formatted entries,
+    round-off (below 1e-10 of the row's largest entry) shown as 0.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of list of str
+        Four rows (du/dt, dw/dt, dq/dt, dtheta/dt) of four entries.
+    """
+    A = an.averaged.matrix.copy()
+    A[np.abs(A) < ROUND_OFF * np.abs(A).max(axis=1, keepdims=True)] = 0.0
+    return [[f"{v:.4g}" for v in row] for row in A]
+
+
+MODE_COLUMNS = ("eigenvalue [1/s]", "zeta", "omega_n", "period", "t_double/half", "response", "mode")
 
 
 def _mode_lines(an: Analysis) -> list[str]:
     out = ["Eigenvalues of the averaged system (response: the classes of seed 003 Fig. 2)",
            f"  {'eigenvalue [1/s]':<24} {'zeta':>7} {'omega_n':>9} {'period':>9} {'t_double/half':>15}  "
            f"{'response':<22}  mode"]
+    for text, zeta, omega, period, th, response, motion in mode_rows(an):
+        out.append(f"  {text:<24} {zeta:>7} {omega:>9} {period:>9} {th:>15}  {response:<22}  {motion}")
+    return out
+
+
+def mode_rows(an: Analysis) -> list[tuple[str, ...]]:
+    """The modes of the averaged system, least stable first, as formatted strings.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of tuple of str
+        Per mode (columns ``MODE_COLUMNS``): eigenvalue [1/s] (a complex pair once, as
+        a +/- b i), damping ratio, natural frequency [rad/s], period [s], time to double or half
+        [s], response class (seed 003 Fig. 2) and the motion in words.
+    """
+    out = []
     for m in an.averaged.modes:
         lam = m.eigenvalue
         text = f"{lam.real:.4g} +/- {abs(lam.imag):.4g}i" if m.is_oscillatory else f"{lam.real:.4g}"
@@ -114,12 +220,23 @@ def _mode_lines(an: Analysis) -> list[str]:
         else:
             th = f"{'double' if m.stability == 'unstable' else 'half'} {m.time_to_double_or_half:.3g} s"
             zeta = f"{m.damping_ratio:.3f}"
-        out.append(f"  {text:<24} {zeta:>7} {m.natural_frequency:>9.4g} {period:>9} {th:>15}  {m.response:<22}  "
-                   f"{m.motion}")
+        out.append((text, zeta, f"{m.natural_frequency:.4g}", period, th, m.response, m.motion))
     return out
 
 
-def _routh_lines(an: Analysis) -> list[str]:
+def routh_lines(an: Analysis) -> list[str]:
+    """The Routh-Hurwitz first column of the averaged system and, for the SFTC structure, the
+    conditions of seed 000 eq. 17.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of str
+        A heading line and, where it applies, an indented line of the eq. 17 terms.
+    """
     rh = an.averaged.routh_hurwitz
     col = ", ".join(f"{c:.4g}" for c in rh["routh_first_column"])
     out = [f"Routh-Hurwitz first column: {col} "
@@ -131,27 +248,54 @@ def _routh_lines(an: Analysis) -> list[str]:
 
 
 def _verdict_lines(an: Analysis) -> list[str]:
-    a = an.averaged
+    return averaging_lines(an) + [f"Warning: {w}" for w in an.warnings()]
+
+
+def averaging_lines(an: Analysis) -> list[str]:
+    """The validity of averaging (flapping over the fastest averaged mode), the reduced-order
+    modes of seed 003 Sec. 3.1 and the direct-averaging verdict.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of str
+        Lines; indented ones continue the one before.
+    """
     val = an.averaging_validity()
     out = [f"Averaging validity: flapping {val['flapping_rad_s']:.4g} rad/s is {val['ratio']:.1f} x the fastest "
            "averaged mode"]
     out += ["Reduced-order modes (seed 003 Sec. 3.1): " + line if i == 0 else "  " + line
             for i, line in enumerate(x for x in an.reduced_order().lines() if not x.startswith("warning:"))]
+    out.append(direct_averaging_line(an))
+    return out
+
+
+def direct_averaging_line(an: Analysis) -> str:
+    """"Direct averaging: stable at hover" and the like (where, least stable mode, time to double).
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    str
+    """
+    a = an.averaged
     where = ("at hover" if an.flyer.flight.hover else "at the trim state") if an.trim.success else (
         f"about chi = 0, which is NOT an equilibrium (mean lift / weight {an.trim.lift_to_weight:.3g})")
     unstable = [m for m in a.modes if m.stability == "unstable"]
     neutral = [m for m in a.modes if m.stability == "neutral"]
     if unstable:
         m = unstable[0]
-        out.append(f"Direct averaging: unstable {where}; least stable mode {m.motion}, "
-                   f"time to double {m.time_to_double_or_half:.3g} s")
-    elif neutral:
-        out.append(f"Direct averaging: neutrally stable {where} ({neutral[0].motion} has a zero real part)")
-    else:
-        out.append(f"Direct averaging: stable {where}")
-    for w in an.warnings():
-        out.append(f"Warning: {w}")
-    return out
+        return (f"Direct averaging: unstable {where}; least stable mode {m.motion}, "
+                f"time to double {m.time_to_double_or_half:.3g} s")
+    if neutral:
+        return f"Direct averaging: neutrally stable {where} ({neutral[0].motion} has a zero real part)"
+    return f"Direct averaging: stable {where}"
 
 
 def _rates_text(rates) -> str:
@@ -176,10 +320,36 @@ def _rates_text(rates) -> str:
     return ", ".join(parts)
 
 
+METHOD_COLUMNS = ("method", "rates", "stable (least stable mode; its response, seed 003 Fig. 2)")
+
+
 def _comparison_lines(an: Analysis) -> list[str]:
-    st = an.stability
     out = ["Stability by method (eigenvalues of the averaged systems, Floquet exponents of the time-periodic system; 1/s)",
            f"  {'method':<46} {'rates':<44} stable (least stable mode; its response, seed 003 Fig. 2)"]
+    for label, rates, verdict in method_rows(an):
+        out.append(f"  {label:<46} {rates:<44} {verdict}")
+    out += [f"  {line}" for line in comparison_notes(an)]
+    out.append(f"Verdict: {an.stability.verdict_text()}")
+    return out
+
+
+def method_rows(an: Analysis) -> list[tuple[str, str, str]]:
+    """Every stability method side by side (empty without the stability report).
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of (str, str, str)
+        (method label, its rates [1/s] - eigenvalues of the averaged systems or Floquet exponents
+        - and its answer: "yes (...)", "NO (...)" or "-" when the method gave none).
+    """
+    st = an.stability
+    if st is None:
+        return []
+    out = []
     for m in st.methods:
         label = m.label + (" (trusted)" if m.key == "floquet_periodic_orbit" else "")
         if m.rates is None:
@@ -189,13 +359,32 @@ def _comparison_lines(an: Analysis) -> list[str]:
             lead = leading_response(m.rates)
             verdict = (f"yes ({lead})" if m.stable else f"NO ({m.dominant}; {lead})" if m.dominant
                        else f"NO ({lead})")
-        out.append(f"  {label:<46} {rates:<44} {verdict}")
-    out.append(f"  pitch stiffness k_theta = {st.pitch_stiffness:.4g} 1/s^2 from -(Lambda_1 + Lambda_2)[q, theta] at {st.where}; "
-               + (f"seed 001 eq. 10 closed form {st.pitch_stiffness_closed_form:.4g} 1/s^2"
-                  if math.isfinite(st.pitch_stiffness_closed_form) else "seed 001 eq. 10 closed form: hover only"))
+        out.append((label, rates, verdict))
+    return out
+
+
+def comparison_notes(an: Analysis) -> list[str]:
+    """The lines under the method table: the pitch stiffness k_theta [1/s^2], equilibria that
+    were not found, the periodic orbit's mean and peak-to-peak state, the Floquet notes.
+
+    Parameters
+    ----------
+    an : flapdyn.studies.report.Analysis
+
+    Returns
+    -------
+    list of str
+        Sentences (empty without the stability report).
+    """
+    st = an.stability
+    if st is None:
+        return []
+    out = [f"pitch stiffness k_theta = {st.pitch_stiffness:.4g} 1/s^2 from -(Lambda_1 + Lambda_2)[q, theta] at {st.where}; "
+           + (f"seed 001 eq. 10 closed form {st.pitch_stiffness_closed_form:.4g} 1/s^2"
+              if math.isfinite(st.pitch_stiffness_closed_form) else "seed 001 eq. 10 closed form: hover only")]
     for label, eq in (("second-order", st.second_order_equilibrium), ("third-order", st.third_order_equilibrium)):
         if eq is not None and not eq.converged:
-            out.append(f"  {label} averaging: {eq.note}")
+            out.append(f"{label} averaging: {eq.note}")
     orbit = st.orbit
     if orbit.mean is not None:
         names = ("u", "w", "q", "theta")
@@ -206,9 +395,8 @@ def _comparison_lines(an: Analysis) -> list[str]:
         p2p = ", ".join(f"{n} {v * c:.3g} {u}" for n, v, u, c in zip(names, orbit.peak_to_peak, units, conv))
         label = ("periodic orbit" if st.trusted.stable is not None
                  else "no periodic orbit; Newton's last iterate (not an orbit)")
-        out.append(f"  {label}: mean {mean}; peak-to-peak {p2p}")
+        out.append(f"{label}: mean {mean}; peak-to-peak {p2p}")
     for label, res in ((f"Floquet about {st.where}", st.ltp), ("Floquet of the orbit", orbit)):
         if res.note:
-            out.append(f"  {label}: {res.note}")
-    out.append(f"Verdict: {st.verdict_text()}")
+            out.append(f"{label}: {res.note}")
     return out
