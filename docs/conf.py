@@ -76,6 +76,7 @@ html_theme_options = {
     "secondary_sidebar_items": ["page-toc"],
 }
 html_static_path = []
+html_context = {"default_mode": "light"}   # pydata theme: an empty mode logs a console error on first visit
 html_last_updated_fmt = None
 
 
