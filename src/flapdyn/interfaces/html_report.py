@@ -140,7 +140,7 @@ def figure_data_uri(fig, *, fmt: str = "svg", dpi: int = 150) -> str:
     str
         ``data:image/svg+xml;base64,...`` or ``data:image/png;base64,...``.
     """
-    from flapdyn.interfaces.plots import _pyplot
+    from flapdyn.interfaces.plots import lazy_pyplot
 
     buffer = io.BytesIO()
     if fmt == "svg":
@@ -151,7 +151,7 @@ def figure_data_uri(fig, *, fmt: str = "svg", dpi: int = 150) -> str:
         mime = "image/png"
     else:
         raise ValueError(f"fmt = {fmt!r}: allowed 'svg' or 'png'")
-    _pyplot().close(fig)
+    lazy_pyplot().close(fig)
     return f"data:{mime};base64,{base64.b64encode(buffer.getvalue()).decode('ascii')}"
 
 
@@ -488,9 +488,9 @@ def _mode_shape_rows(an):
 
 
 def _mode_figure(mode):
-    from flapdyn.interfaces.plots import _pyplot, plot_mode_shape
+    from flapdyn.interfaces.plots import lazy_pyplot, plot_mode_shape
 
-    fig = _pyplot().figure(figsize=(3.0, 3.2), layout="constrained")
+    fig = lazy_pyplot().figure(figsize=(3.0, 3.2), layout="constrained")
     plot_mode_shape(mode, fig.add_subplot(projection="polar"))
     return fig
 

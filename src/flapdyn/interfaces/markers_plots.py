@@ -8,11 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from flapdyn.analysis import signals
-from flapdyn.interfaces.plots import _pyplot
+from flapdyn.interfaces.plots import lazy_pyplot
 
 
 def figure_for_markers(report):
-    plt = _pyplot()
+    plt = lazy_pyplot()
     k, m = report.kinematics, report.moments
     b = m.budget
     R, T = report.model.flyer.wing.length, k.period

@@ -118,7 +118,9 @@ class SimulationFigure:
 # matplotlib, lazily
 
 
-def _pyplot():
+def lazy_pyplot():
+    """matplotlib.pyplot, imported on first use; the Agg backend on a Linux machine without a
+    display unless MPLBACKEND or an earlier pyplot import chose one."""
     import matplotlib
 
     headless = sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
@@ -130,7 +132,7 @@ def _pyplot():
 
 
 def _new_axes(n: int, *, figsize, sharex=True):
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, axes = plt.subplots(n, 1, figsize=figsize, sharex=sharex, squeeze=False, layout="constrained")
     return fig, tuple(axes[:, 0])
 
@@ -654,7 +656,7 @@ def _method_rates(analysis) -> list[tuple[str, str, np.ndarray]]:
 def _axes(ax, figsize):
     if ax is not None:
         return ax.figure, ax
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     return fig, ax
 
@@ -824,7 +826,7 @@ def plot_mode_shape(mode, ax=None, *, state_names=("u", "w", "q", "theta"), titl
         ``{state: annotation artist}``.
     """
     if ax is None:
-        plt = _pyplot()
+        plt = lazy_pyplot()
         fig = plt.figure(figsize=(3.2, 3.4), layout="constrained")
         ax = fig.add_subplot(projection="polar")
     v = np.asarray(mode.eigenvector, dtype=complex)
@@ -863,7 +865,7 @@ def figure_for_modes(analysis):
     -------
     matplotlib.figure.Figure
     """
-    plt = _pyplot()
+    plt = lazy_pyplot()
     modes = analysis.averaged.modes
     fig = plt.figure(figsize=(2.7 * max(len(modes), 1), 3.3), layout="constrained")
     for i, m in enumerate(modes):
@@ -903,7 +905,7 @@ def figure_for_simulation(ds, path=None, *, run: int = 0, variables=("theta", "q
         if suffix not in FIGURE_SUFFIXES:
             raise InputError("figure file", str(path), "allowed extensions: " + ", ".join(FIGURE_SUFFIXES))
     ds = _as_dataset(ds)
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig = plt.figure(figsize=(10.4, 6.4), layout="constrained")
     grid = fig.add_gridspec(len(variables), 2, width_ratios=(1.25, 1.0))
     first = fig.add_subplot(grid[0, 0])
@@ -947,7 +949,7 @@ def figure_for_budgets(budgets, path=None, **kwargs):
     budgets = [budgets] if hasattr(budgets, "terms") or hasattr(budgets, "items") else list(budgets)
     if not budgets:
         raise InputError("budgets", "none", "needs at least one budget")
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, axes = plt.subplots(1, len(budgets), figsize=(5.6 * len(budgets), 4.0), squeeze=False, layout="constrained")
     arts = [plot_budget(b, ax=a, **kwargs) for b, a in zip(budgets, axes[0])]
     if path is not None:

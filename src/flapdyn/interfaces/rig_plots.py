@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from flapdyn.interfaces.plots import lazy_pyplot
+
 LABELS = {"direct": "direct averaging", "second_order": "second-order averaging", "floquet": "Floquet (true orbit)"}
 
 
@@ -38,11 +40,7 @@ def plot_propeller(ax, report: dict) -> list:
 
 def figure_for_threshold(report: dict):
     """Both panels side by side; returns the figure."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = lazy_pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     plot_threshold(left, report)
     plot_propeller(right, report)
@@ -61,11 +59,7 @@ def plot_response(ax, ds) -> list:
 
 
 def figure_for_response(ds):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = lazy_pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.5))
     plot_response(ax, ds)
     ax.set_title(ds.attrs.get("title", ""), fontsize=9)

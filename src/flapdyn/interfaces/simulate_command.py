@@ -129,9 +129,9 @@ def _run_simulation(args, flyer, tr, d, np, out, plot, html=None) -> int:
         write_html(html, simulation_html(summary, lines, ds, tr, argv=getattr(args, "argv", None), cycle_rows=rows,
                                          figure=figure))
     elif figure is not None:
-        from flapdyn.interfaces.plots import _pyplot
+        from flapdyn.interfaces.plots import lazy_pyplot
 
-        _pyplot().close(figure)
+        lazy_pyplot().close(figure)
     if args.json:
         print(json.dumps(finite_or_null(summary), indent=2))
         return 0

@@ -4,7 +4,7 @@ the stroke average as a line) and, optionally, the (t, r) map of dM/dalpha_b per
 
 Compute first, plot second: the functions take a computed
 :class:`flapdyn.studies.static_stability.StaticStability`, draw on the axes given (or on a new
-figure) and return the artists. matplotlib is imported lazily (``flapdyn.interfaces.plots._pyplot``).
+figure) and return the artists. matplotlib is imported lazily (``flapdyn.interfaces.plots.lazy_pyplot``).
 """
 
 from __future__ import annotations
@@ -40,10 +40,10 @@ def _runs(mask):
 def plot_static_elements(result, ax=None, *, colormap: bool = True) -> StaticArtists:
     """Draw ``result`` (a StaticStability). ``ax``: one Axes (the curve only) or two (curve, map);
     None makes a new figure with the map when ``colormap``."""
-    from flapdyn.interfaces.plots import _pyplot
+    from flapdyn.interfaces.plots import lazy_pyplot
 
     if ax is None:
-        plt = _pyplot()
+        plt = lazy_pyplot()
         n = 2 if colormap else 1
         fig, axes = plt.subplots(n, 1, figsize=(7.2, 3.0 * n + 0.6), sharex=True, squeeze=False,
                                  layout="constrained")
@@ -99,11 +99,11 @@ def plot_static_elements(result, ax=None, *, colormap: bool = True) -> StaticArt
 
 def figure_for_static(result, path, *, colormap: bool = True, dpi: int = 100):
     """Draw ``result`` and write it to ``path`` (.png or .pdf); returns the StaticArtists."""
-    from flapdyn.interfaces.plots import _pyplot, save_figure
+    from flapdyn.interfaces.plots import lazy_pyplot, save_figure
 
     art = plot_static_elements(result, colormap=colormap)
     try:
         save_figure(art.figure, path, dpi=dpi)
     finally:
-        _pyplot().close(art.figure)
+        lazy_pyplot().close(art.figure)
     return art

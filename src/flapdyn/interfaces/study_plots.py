@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from flapdyn.errors import InputError
-from flapdyn.interfaces.plots import _pyplot
+from flapdyn.interfaces.plots import lazy_pyplot
 
 DERIVATIVE_LABELS = {"Xu": "$X_u^+$", "Zw": "$Z_w^+$", "Mu": "$M_u^+$", "Mq": "$M_q^+$"}
 PANEL_TITLES = "abcdefghij"
@@ -35,7 +35,7 @@ def _value(name: str, v: float) -> str:
 def figure_for_derivatives(ds, *, x: str, panels: str, lines: str, derivatives=("Xu", "Zw", "Mu", "Mq")):
     """Seed 000 Fig. 3: one column per value of ``panels``, one row per nondimensional derivative,
     one line per value of ``lines``, over the swept parameter ``x``."""
-    plt = _pyplot()
+    plt = lazy_pyplot()
     cols = ds.sizes[panels]
     fig, axes = plt.subplots(len(derivatives), cols, figsize=(3.2 * cols, 2.1 * len(derivatives)), sharex=True,
                              squeeze=False, layout="constrained")
@@ -67,7 +67,7 @@ def figure_for_root_locus(ds, *, along: str, panels: str | None = None, lines: s
     each locus circled. Unstable points lie right of the imaginary axis."""
     if f"{rates}_real" not in ds:
         raise InputError("rates", rates, "not in this study (run it with --level full for second-order and Floquet)")
-    plt = _pyplot()
+    plt = lazy_pyplot()
     pvals = ds[panels].values if panels else [None]
     fig, axes = plt.subplots(1, len(pvals), figsize=(3.6 * len(pvals), 3.4), squeeze=False, layout="constrained")
     for j, p in enumerate(pvals):
@@ -98,7 +98,7 @@ def figure_for_root_locus(ds, *, along: str, panels: str | None = None, lines: s
 def figure_for_scaling(ds):
     """Seed 001 Fig. 8: the largest real part over the flapping frequency, normalized by it, for
     direct and second-order averaging (and Floquet of the true orbit), one column per flyer."""
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
     f = ds["frequency_hz"].values
     order = np.argsort(f)
@@ -143,7 +143,7 @@ def figure_for_sweep(ds, rates: str = "eig_direct"):
         return figure_for_root_locus(sub, along=params[0], panels=panels, lines=lines, rates=rates)
     if f"{rates}_real" not in ds:
         raise InputError("rates", rates, "not in this study (run it with --level full for second-order and Floquet)")
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, ax = plt.subplots(figsize=(6.0, 4.2), layout="constrained")
     c = np.repeat(ds[params[0]].values[:, None], ds.sizes["mode"], axis=1)
     art = ax.scatter(ds[f"{rates}_real"].values.ravel(), ds[f"{rates}_imag"].values.ravel(), c=c.ravel(), s=4,

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from flapdyn.interfaces.plots import _pyplot
+from flapdyn.interfaces.plots import lazy_pyplot
 
 LABELS = ("u / U_ref", "w / U_ref", "q C_m / U_ref", "theta [deg]")
 STYLES = ("-", "--", ":", "-.")
@@ -21,7 +21,7 @@ def figure_start_phase(results: dict):
     """results: label -> StartPhase. Top: the objective over the first grid of start phases
     (log scale) with the chosen phase and the orbit's closest phase; below: the unperturbed run
     from the chosen phase (seed 002 Fig. 10)."""
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, axes = plt.subplots(5, 1, figsize=(7.5, 10), layout="constrained")
     for n, (label, sp) in enumerate(results.items()):
         style = STYLES[n % len(STYLES)]
@@ -49,7 +49,7 @@ def figure_perturbations(runs: dict, magnitude: str):
     """runs: label -> perturbation Dataset (studies/surrogate/study.perturbation_runs). Rows: the
     perturbed axis; columns: the states; solid/dashed per model, colour per sign (seed 002
     Figs 11-16 on one figure)."""
-    plt = _pyplot()
+    plt = lazy_pyplot()
     fig, axes = plt.subplots(3, 4, figsize=(13, 8), sharex=True, layout="constrained")
     colours = {1.0: "tab:red", -1.0: "tab:blue"}
     for n, (label, ds) in enumerate(runs.items()):

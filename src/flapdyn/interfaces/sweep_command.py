@@ -312,9 +312,9 @@ def run(args) -> int:
                           ranges=design_ranges(design), argv=getattr(args, "argv", None), note=figure_note)
         write_html(args.html, page)
     elif figure is not None:
-        from flapdyn.interfaces.plots import _pyplot
+        from flapdyn.interfaces.plots import lazy_pyplot
 
-        _pyplot().close(figure)
+        lazy_pyplot().close(figure)
     if args.json:
         print(json.dumps(finite_or_null(out), indent=2))
     else:
