@@ -30,9 +30,8 @@ import math
 
 import numpy as np
 
-from flapdyn.aero.loads import LoadModel, Loads, Parameter
-from flapdyn.aero.registry import register_load_model
-from flapdyn.errors import InputError
+from flapdyn import InputError, LoadModel, Loads, register_load_model
+from flapdyn.aero.loads import Parameter
 from flapdyn.numerics.complex_step import cs_hypot
 
 
