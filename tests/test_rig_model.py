@@ -129,6 +129,35 @@ def test_bad_rig_files_give_one_line_naming_the_field(tmp_path):
         load_rig(bad)
 
 
+def test_the_propeller_replica_takes_its_own_mounting_from_the_propeller_table(tmp_path):
+    """Seed 004 mounts the propeller body in another orientation (Figs 4.19-4.20): [propeller] may
+    give its own thrust inclination, offsets and inertia; the flapping rig keeps [rig]'s."""
+    from flapdyn.studies.rig import flapping_rig, propeller_rig
+
+    text = open(load_rig().origin).read()
+    (tmp_path / "kiani_mechanism.toml").write_text(open(load_rig().mechanism_flyer).read())
+    own = tmp_path / "own.toml"
+    own.write_text(text.replace("[propeller]\n", '[propeller]\nthrust_inclination_deg = { value = 10.0, source = '
+                                '"estimate", note = "estimate: a test mounting" }\n'))
+    rig, plain = load_rig(own), load_rig()
+    assert plain.propeller_rig_geometry == plain.geometry                 # no override: the same geometry
+    assert rig.geometry == plain.geometry
+    assert rig.propeller_rig_geometry.thrust_inclination == pytest.approx(math.radians(10.0), rel=1e-15)
+    assert rig.citations["propeller.thrust_inclination_deg"][0] == "estimate"
+    x = np.array([1.0, 0.8, 0.3, -0.2])
+    # the propeller system turns its thrust by delta = 10 deg; the flapping system is unchanged
+    f_own, f_plain = propeller_rig(rig, 0.05).rhs(x, np.zeros(1)), propeller_rig(plain, 0.05).rhs(x, np.zeros(1))
+    assert not np.allclose(f_own, f_plain)
+    assert np.array_equal(flapping_rig(rig, 15.0).rhs(x, np.zeros(1)), flapping_rig(plain, 15.0).rhs(x, np.zeros(1)))
+    # its balance follows the replica's geometry: F_T cos(gamma - theta - delta) = W sin(gamma)
+    gam, th = balance_equilibrium(rig.propeller_rig_geometry, 0.05)
+    assert 0.05 * math.cos(gam - th - math.radians(10.0)) == pytest.approx(
+        rig.geometry.pendulum_weight * math.sin(gam), rel=1e-9)
+    own.write_text(text.replace("[propeller]\n", '[propeller]\nrod_length = { value = 0.3, source = "kiani" }\n'))
+    with pytest.raises(InputError, match=r"^propeller.rod_length = .*allowed keys: disk_radius, station, cg_offset"):
+        load_rig(own)
+
+
 def test_the_mechanism_loads_are_the_flyer_model_turned_onto_the_thrust_axis_about_the_pin():
     from flapdyn.models.species import load_flyer
     from flapdyn.numerics.cycle_grid import CycleGrid

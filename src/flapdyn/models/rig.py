@@ -23,6 +23,9 @@ GEOMETRY_FIELDS = {   # key: (lower bound, unit); all > 0 unless the bound says 
     "pin_friction": (None, "N m s"), "gravity": (0.0, "m/s^2"), "thrust_inclination_deg": (-90.0, "deg"),
 }
 PROPELLER_FIELDS = {"disk_radius": "m", "station": "m"}
+# the propeller replica's own mounting where it differs from the flapping rig's (seed 004 Figs 4.19-4.20:
+# the propeller body sits on the arm in another orientation); absent keys take the [rig] values
+PROPELLER_GEOMETRY = ("cg_offset", "thrust_offset", "thrust_inclination_deg", "body_inertia")
 DRIVES = ("flapping", "propeller")
 
 
@@ -146,6 +149,9 @@ class RigFile:
         Path of the file that was read.
     wing_inertia : tuple of float
         (mechanism.wing_mass [kg] per wing, mechanism.wing_cm_radius [m]); (0, 0) when not given.
+    propeller_geometry : RigGeometry or None
+        The propeller replica's geometry where ``[propeller]`` gives its own cg_offset [m],
+        thrust_offset [m], thrust_inclination_deg or body_inertia [kg m^2]; None: ``geometry``.
     """
 
     name: str
@@ -157,6 +163,13 @@ class RigFile:
     citations: dict             # key -> (source, note)
     origin: str
     wing_inertia: tuple = (0.0, 0.0)   # mechanism.wing_mass [kg] per wing, mechanism.wing_cm_radius [m]
+    propeller_geometry: RigGeometry | None = None   # the replica's mounting; None: as ``geometry``
+
+    @property
+    def propeller_rig_geometry(self) -> RigGeometry:
+        """The propeller replica's geometry: ``geometry`` with the ``[propeller]`` overrides of
+        cg_offset, thrust_offset, thrust_inclination_deg and body_inertia (seed 004 Figs 4.19-4.20)."""
+        return self.propeller_geometry or self.geometry
 
 
 def rig_data_dir() -> Path:
@@ -194,11 +207,16 @@ def _cited(table: dict, key: str, sources: dict, citations: dict, prefix: str):
     return entry["value"]
 
 
-def _geometry(table: dict, sources: dict, citations: dict) -> RigGeometry:
+def _geometry(table: dict, sources: dict, citations: dict, overrides: dict | None = None,
+              prefix: str = "propeller") -> RigGeometry:
     values = {k: _cited(table, k, sources, citations, "rig") for k in GEOMETRY_FIELDS}
+    where = {k: "rig" for k in values}
+    for k in PROPELLER_GEOMETRY:
+        if overrides and k in overrides:
+            values[k], where[k] = _cited(overrides, k, sources, citations, prefix), prefix
     for key, value in values.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(f"rig.{key}", value, "must be a number")
+            raise InputError(f"{where[key]}.{key}", value, "must be a number")
     values["thrust_inclination"] = math.radians(values.pop("thrust_inclination_deg"))
     return RigGeometry(**{k: float(v) for k, v in values.items()})
 
@@ -253,6 +271,10 @@ def load_rig(name_or_path: str | Path = "kiani_rig") -> RigFile:
         raise InputError("mechanism.flyer", str(flyer), "must be a flyer file next to the rig file")
     propeller = {k: float(_cited(raw.get("propeller", {}), k, sources, citations, "propeller"))
                  for k in PROPELLER_FIELDS}
+    unknown = set(raw.get("propeller", {})) - set(PROPELLER_FIELDS) - set(PROPELLER_GEOMETRY)
+    if unknown:
+        raise InputError(f"propeller.{sorted(unknown)[0]}", "?", "allowed keys: " + ", ".join((*PROPELLER_FIELDS, *PROPELLER_GEOMETRY)))
+    propeller_geometry = _geometry(raw.get("rig", {}), sources, citations, raw.get("propeller", {}))
     require_number("propeller.disk_radius", propeller["disk_radius"], low=0.0, unit="m")
     observations = tuple(_observation(e, sources, i) for i, e in enumerate(raw.get("observations", [])))
     mech = raw.get("mechanism", {})
@@ -261,4 +283,4 @@ def load_rig(name_or_path: str | Path = "kiani_rig") -> RigFile:
     for key, value in zip(("mechanism.wing_mass", "mechanism.wing_cm_radius"), inertia):
         require_number(key, value, low=0.0, low_open=False, unit="kg" if key.endswith("mass") else "m")
     return RigFile(str(raw.get("name", path.stem)), geometry, flyer, propeller, observations, sources, citations,
-                   str(path), inertia)
+                   str(path), inertia, propeller_geometry)

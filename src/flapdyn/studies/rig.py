@@ -165,8 +165,9 @@ def propeller_rig(rig: RigFile, thrust: float):
     InputError
         If the thrust is not in (0, m g e_g / e_T).
     """
-    return rig_system(rig.geometry, propeller_drive(thrust, rig.geometry, rig.propeller["disk_radius"],
-                                                    rig.propeller["station"]))
+    geo = rig.propeller_rig_geometry
+    return rig_system(geo, propeller_drive(thrust, geo, rig.propeller["disk_radius"],
+                                           rig.propeller["station"]))
 
 
 def mean_thrust(drive) -> float:
@@ -438,7 +439,7 @@ def threshold_study(rig: RigFile, frequencies=FREQUENCIES, thrust_fractions=THRU
         bands[method] = tuple(None if i is None else refine_crossing(rig, method, freqs[i], freqs[i + 1],
                                                                      points[i].equilibrium["direct"], flyer)
                               for i in idx)
-    geo = rig.geometry
+    geo = rig.propeller_rig_geometry
     limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
     thrusts = np.array([t for t in np.asarray(thrust_fractions) * geo.pendulum_weight if t < limit])
     return ThresholdStudy(freqs, points, np.array([mean_thrust(d) for d in drives]), thrusts,
@@ -515,7 +516,7 @@ def simulate_disturbance(rig: RigFile, *, frequency: float | None = None, thrust
 
 
 def _checked_thrust(rig: RigFile, thrust: float) -> float:
-    geo = rig.geometry
+    geo = rig.propeller_rig_geometry
     limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
     if isinstance(thrust, bool) or not isinstance(thrust, (int, float)) or not 0.0 < thrust < limit:
         raise InputError("thrust", thrust, f"allowed (0, {limit:.4g}) N (e_T F_T < m g e_g: a pitch balance exists)")
