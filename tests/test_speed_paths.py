@@ -72,3 +72,89 @@ def test_reusing_the_last_shooting_gives_the_reshot_orbit(hawkmoth_trimmed, monk
     assert np.allclose(fast.mean, slow.mean, rtol=1e-10, atol=1e-13)
     assert np.allclose(fast.peak_to_peak, slow.peak_to_peak, rtol=1e-10)
     assert fast.state0 == pytest.approx(slow.state0, rel=1e-12, abs=1e-14)
+
+
+def _forward_flight_model():
+    from flapdyn.models.species import load_flyer
+    from flapdyn.studies.trim import trim
+
+    return trim(load_flyer("hawkmoth", {"flight.speed": 1.0, "flight.body_angle_deg": 5.0}), "aftc").model
+
+
+@pytest.mark.parametrize("where", ["hover", "forward"])
+def test_variational_sampler_is_the_complex_step_of_the_sampler(hawkmoth_trimmed, where):
+    """The hover system's real variational sampler (F and J v in the tangent layout) against the
+    complex step of its sampler, at random states, for one flyer in physical time, a batch of one
+    and a batch of two in phase time, at hover and in forward flight (u0, w0, theta0 != 0)."""
+    from flapdyn.analysis.fixed_step import tangent_probe, tangent_split
+
+    from flapdyn.aero.registry import as_load_model
+
+    model = as_load_model(hawkmoth_trimmed) if where == "hover" else _forward_flight_model()
+    heavier = model.for_flyer(model.flyer.replace(body=__import__("dataclasses").replace(
+        model.flyer.body, mass=1.2 * model.flyer.body.mass)))
+    rng = np.random.default_rng(3)
+    for system in (hover_system(model), hover_batch_system([model]), hover_batch_system([model, heavier])):
+        B = system.batch or 1
+        times = np.sort(rng.uniform(0.0, system.period, 31))
+        f, g = system.sampler(times), system.variational(times)
+        x = rng.normal(size=(31, B, 4)) * [0.3, 0.3, 5.0, 0.6]
+        k = np.arange(31)
+        F, J = split(f(probe(x), k))
+        X = tangent_probe(x)
+        V = rng.normal(size=(31, B, 4, 4))
+        X[..., 1:, :4] = V
+        out = g(X, k)
+        Fv, JV = tangent_split(out)
+        assert np.allclose(Fv, F, rtol=1e-13, atol=1e-13 * np.abs(F).max())
+        assert np.allclose(np.swapaxes(JV, -1, -2), np.einsum("sbij,sbkj->sbki", J, V), rtol=1e-12,
+                           atol=1e-13 * np.abs(J).max())
+        assert np.all(out[..., 4] == 0.0)
+    assert hover_system(model, "full").variational(times) is None
+
+
+def test_orbit_and_linear_floquet_by_the_variational_sampler_equal_the_complex_step(hawkmoth_trimmed):
+    """Periodic orbit (plain and damped Newton) and linear Floquet with the real variational
+    sampler against the same analyses by complex step (the system without it)."""
+    from dataclasses import replace
+
+    for system in (hover_batch_system([hawkmoth_trimmed]), hover_system(hawkmoth_trimmed)):
+        plain = replace(system, sampler_factory=system.sampler_factory.sampler)      # no variational sampler
+        assert plain.variational(np.array([0.0])) is None
+        for damped in (False, True):
+            fast, ref = floquet.periodic_orbit(system, damped=damped), floquet.periodic_orbit(plain, damped=damped)
+            assert fast.newton_iterations == ref.newton_iterations
+            assert np.allclose(fast.state0, ref.state0, rtol=1e-12, atol=1e-13)
+            assert np.allclose(fast.monodromy, ref.monodromy, rtol=1e-11, atol=1e-13)
+            assert np.allclose(fast.mean, ref.mean, rtol=1e-11, atol=1e-13)
+        a, b = floquet.linear_floquet(system), floquet.linear_floquet(plain)
+        assert np.allclose(a.monodromy, b.monodromy, rtol=1e-12, atol=1e-14)
+
+
+def test_trim_reuses_its_trial_loads_and_the_density_hint(hawkmoth):
+    """The symmetric trim keeps each trial's loads and the density sensitivity starts its
+    closed form from 1.01 times the lift at 45 deg: the same trim as evaluating afresh."""
+    from flapdyn.studies import trim as trim_module
+
+    calls = []
+    original = trim_module.mean_loads
+
+    def counting(model, *args, **kwargs):
+        calls.append(model)
+        return original(model, *args, **kwargs)
+
+    result = trim_module.trim(hawkmoth)
+    fresh = trim_module.mean_loads(result.model)
+    assert result.mean_loads == fresh
+    bumped = result.model.for_flyer(result.flyer.replace(environment=__import__("dataclasses").replace(
+        result.flyer.environment, air_density=1.01 * result.flyer.environment.air_density)))
+    plain = trim_module._trim_sftc(bumped, result.solved_for)
+    hinted = trim_module._trim_sftc(bumped, result.solved_for, 1.01 * trim_module._sftc_and_top45(
+        result.model.for_flyer(hawkmoth), result.solved_for)[1])
+    assert abs(hinted.values["alpha"] - plain.values["alpha"]) < 1e-14
+    trim_module.mean_loads = counting
+    try:
+        trim_module.trim(hawkmoth)
+    finally:
+        trim_module.mean_loads = original
+    assert len(calls) == 3        # 45 deg, the closed form's check (kept as the trim's loads), the bumped check

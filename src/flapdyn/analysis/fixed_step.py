@@ -120,12 +120,12 @@ def rk4_segments(f, x, seg: Segments, record: bool = False):
         list of m + 1 arrays (the start first).
     """
     path = [x] if record else None
-    shape = (-1,) + (1,) * (x.ndim - 1)
-    half, sixth = 0.5 * seg.h, seg.h / 6.0
+    shape = (seg.m, -1) + (1,) * (x.ndim - 1)
+    hs = np.ascontiguousarray(seg.h.T).reshape(shape)           # (m, S, 1, ...): step j of every segment
+    halves, sixths = 0.5 * hs, hs / 6.0
     for j in range(seg.m):
         k = 3 * (seg.first + j)
-        hk = seg.h[:, j].reshape(shape)
-        h2 = half[:, j].reshape(shape)
+        hk, h2 = hs[j], halves[j]
         k1 = f(x, k)
         k2 = f(x + h2 * k1, k + 1)
         k3 = f(x + h2 * k2, k + 1)
@@ -134,16 +134,58 @@ def rk4_segments(f, x, seg: Segments, record: bool = False):
         acc *= 2.0
         acc += k1
         acc += k4
-        acc *= sixth[:, j].reshape(shape)
+        acc *= sixths[j]
         x = x + acc
         if record:
             path.append(x)
     return (x, path) if record else x
 
 
-def step_jacobians(f, states, bounds) -> tuple[np.ndarray, np.ndarray]:
+def tangent_probe(x) -> np.ndarray:
+    """States in the tangent layout of PeriodicSystem.variational, the identity as tangents.
+
+    Parameters
+    ----------
+    x : array_like
+        Real states (..., n) [state units].
+
+    Returns
+    -------
+    numpy.ndarray
+        (..., n + 1, n + 1): row 0 is [x, 1], row j is [e_j, 0] (j = 1..n).
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.shape[-1]
+    out = np.zeros(x.shape[:-1] + (n + 1, n + 1))
+    out[..., 0, :n] = x
+    out[..., 0, n] = 1.0
+    out[..., 1:, :n] = np.eye(n)
+    return out
+
+
+def tangent_split(X) -> tuple[np.ndarray, np.ndarray]:
+    """The state and its Jacobian from an array in the tangent layout.
+
+    Parameters
+    ----------
+    X : numpy.ndarray
+        (..., n + 1, n + 1), e.g. a `tangent_probe` carried through RK4 by a variational sampler.
+
+    Returns
+    -------
+    value : numpy.ndarray
+        (..., n) [state units], row 0 without its homogeneous entry (a view).
+    jacobian : numpy.ndarray
+        (..., n, n) with J[i, j] = d x_i / d x0_j (a view).
+    """
+    return X[..., 0, :-1], np.swapaxes(X[..., 1:, :-1], -1, -2)
+
+
+def step_jacobians(f, states, bounds, variational=None) -> tuple[np.ndarray, np.ndarray]:
     """One RK4 step from each of the states at the step bounds, all steps at once, with its
-    complex-step Jacobian (the exact derivative of the discrete step).
+    Jacobian (the exact derivative of the discrete step): by the variational equations where
+    ``variational`` (PeriodicSystem.variational over the same stage times) is given, else by
+    complex step of ``f``.
 
     Parameters
     ----------
@@ -153,6 +195,8 @@ def step_jacobians(f, states, bounds) -> tuple[np.ndarray, np.ndarray]:
         Real states (N, ..., n): row k at the start of step k (t = bounds[k]).
     bounds : numpy.ndarray
         The N + 1 step bounds [system time].
+    variational : callable, optional
+        The system's real variational sampler; states must then be (N, B, n).
 
     Returns
     -------
@@ -164,6 +208,8 @@ def step_jacobians(f, states, bounds) -> tuple[np.ndarray, np.ndarray]:
     N = len(bounds) - 1
     seg = Segments(bounds, np.diff(bounds).reshape(N, 1), np.arange(N), 1)
     with np.errstate(over="ignore", invalid="ignore"):
+        if variational is not None:
+            return tangent_split(rk4_segments(variational, tangent_probe(states), seg))
         return split(rk4_segments(f, probe(states), seg))
 
 

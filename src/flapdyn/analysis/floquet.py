@@ -5,7 +5,9 @@ multiple shooting, its monodromy matrix, multipliers mu = eig(M) and exponents l
 Integration: the breakpoint-aligned fixed-step RK4 of analysis.fixed_step. The period is cut into shooting segments of
 equal step counts that are integrated side by side as one batch, so a period costs N / S
 vectorized steps; the monodromy is the product of the segment matrices. For the orbit, the
-segment sensitivities come from the complex step of the flow (x + i h e_j) in the same batch.
+segment sensitivities come from the system's real variational sampler (state and tangents
+integrated together, PeriodicSystem.variational) where it has one, else from the complex step of
+the flow (x + i h e_j) in the same batch; both give the exact Jacobian of the discrete RK4 flow.
 Every result is recomputed at N / 2 steps and flagged as not converged when the two differ.
 
 A batched system (PeriodicSystem.batch = B) is analysed as one: every array carries the batch
@@ -22,7 +24,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from flapdyn.analysis.fixed_step import Segments, chain_product, rk4_segments, stage_times, step_bounds, step_jacobians
+from flapdyn.analysis.fixed_step import (Segments, chain_product, rk4_segments, stage_times, step_bounds,
+                                        step_jacobians, tangent_probe, tangent_split)
 from flapdyn.numerics.complex_step import probe, split
 from flapdyn.systems.periodic import PeriodicSystem
 
@@ -33,7 +36,13 @@ CONVERGENCE_TOL = 1e-6     # relative change of the multipliers between N / 2 an
 
 
 def _jacobian_table(system: PeriodicSystem, x0, times) -> np.ndarray:
-    """A(t) = dF/dx(x0, t) (nt, B, n, n) at ``times`` by complex step of the sampler, x0 (B, n)."""
+    """A(t) = dF/dx(x0, t) (nt, B, n, n) at ``times``, x0 (B, n): from the system's variational
+    sampler where it has one, else by complex step of the sampler."""
+    g = system.variational(times)
+    if g is not None:
+        probes = tangent_probe(x0)                                                             # (B, n + 1, n + 1)
+        X = np.ascontiguousarray(np.broadcast_to(probes, (len(times),) + probes.shape))
+        return tangent_split(g(X, np.arange(len(times))))[1]
     f = system.sampler(times)
     batch = probe(x0)                                                                           # (B, n + 1, n)
     out = f(np.ascontiguousarray(np.broadcast_to(batch, (len(times),) + batch.shape)), np.arange(len(times)))
@@ -298,15 +307,21 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
     return _finish(_unbatch(system, result))
 
 
-def _shoot(system, starts, seg: Segments, f, record=False):
-    """Integrate every segment from its start state (S, B, n) with complex-step sensitivities:
+def _shoot(system, starts, seg: Segments, f, record=False, variational=None):
+    """Integrate every segment from its start state (S, B, n) with its sensitivities, by the
+    system's real ``variational`` sampler where given, else by complex step of the sampler ``f``:
     (ends (S, B, n), sens (S, B, n, n) = d end_s / d start_s, path), the path (with ``record``)
-    the complex probes after every step as one array (m + 1, S, B, n + 1, n)."""
+    (values (m + 1, S, B, n), tangents (m + 1, S, B, n, n)) after every step."""
     with np.errstate(over="ignore", invalid="ignore"):      # a Newton trial may leave the model's range
-        out = rk4_segments(f, probe(starts), seg, record)
+        if variational is not None:
+            out = rk4_segments(variational, tangent_probe(starts), seg, record)
+            cut = tangent_split
+        else:
+            out = rk4_segments(f, probe(starts), seg, record)
+            cut = split
     end, path = out if record else (out, None)
-    ends, sens = split(end)
-    return ends, sens, (np.stack(path) if record else None)
+    ends, sens = cut(end)
+    return ends, sens, (cut(np.stack(path)) if record else None)
 
 
 def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD, segments: int | None = None,
@@ -426,9 +441,10 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
     the monodromy moves by a relative O(REUSE_TOL)) instead of one more shooting pass."""
     n, B = system.dimension, len(x0)
     seg = Segments.build(system, steps, segments)
-    f = system.sampler(seg.stage_times())
-    X = np.zeros((segments, B, n))
     started = np.any(x0 != 0, axis=1)
+    fv = system.variational(seg.stage_times())
+    f = system.sampler(seg.stage_times()) if fv is None or started.any() else None   # complex step, or chain starts
+    X = np.zeros((segments, B, n))
     if guess is not None:          # every segment starts on the earlier orbit
         X[:] = _states_at(guess, seg.bounds[seg.first])
     elif started.any():            # start every segment on the trajectory from x0
@@ -441,7 +457,7 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
     ends = sens = r = size = path = shot_at = None
     for iterations in range(1, max_iter + 1):
         if ends is None:             # plain Newton shoots here; the damped step leaves its trial shooting
-            ends, sens, path = _shoot(system, X, seg, f, record=True)
+            ends, sens, path = _shoot(system, X, seg, f, record=True, variational=fv)
             shot_at = X
             r = ends - np.roll(X, -1, axis=0)                  # (S, B, n)
             size = _residual_size(r)
@@ -450,7 +466,8 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
         active &= solved
         dX = np.where(active[None, :, None], dX, 0.0)
         if damped:
-            X, ends, sens, r, size, lam, path = _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f)
+            X, ends, sens, r, size, lam, path = _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f,
+                                                             fv)
             shot_at = X
         else:
             X, lam, ends = X + dX, np.ones(B), None
@@ -469,11 +486,11 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
                      f"{step[b]:.2g})" for b in range(B)], dtype=object)
     moved = X - (shot_at - shift)                                        # (S, B, n) since the last shooting
     if np.all(np.max(np.abs(moved), axis=(0, 2)) <= REUSE_TOL * (1.0 + np.max(np.abs(X), axis=(0, 2)))):
-        values, tangents = split(path)                                   # (m + 1, S, B, n), (..., n, n)
+        values, tangents = path                                          # (m + 1, S, B, n), (..., n, n)
         states = values + np.einsum("msbij,sbj->msbi", tangents, moved) - shift
     else:
-        ends, sens, path = _shoot(system, X, seg, f, record=True)
-        states = path[..., 0, :].real
+        ends, sens, path = _shoot(system, X, seg, f, record=True, variational=fv)
+        states = path[0]
     with np.errstate(over="ignore", invalid="ignore"):    # an overflow is reported (OVERFLOW_NOTE)
         M = _product(sens)
     mu, lam = _spectrum(M, system.period)
@@ -495,12 +512,16 @@ def _coarse_monodromy(system, X, orbit, seg: Segments, steps: int, segments: int
     the coarse segments shot from the segment starts X."""
     bounds = step_bounds(system, steps)
     if len(seg.bounds) == 2 * len(bounds) - 1 and np.array_equal(seg.bounds[::2], bounds):
-        f = system.sampler(stage_times(bounds))
+        times = stage_times(bounds)
+        fv = system.variational(times)
+        f = system.sampler(times) if fv is None else None
         with np.errstate(over="ignore", invalid="ignore"):
-            return chain_product(step_jacobians(f, orbit[:-1:2], bounds)[1])
+            return chain_product(step_jacobians(f, orbit[:-1:2], bounds, fv)[1])
     seg_c = Segments.build(system, steps, segments)
+    times = seg_c.stage_times()
+    fv = system.variational(times)
     with np.errstate(over="ignore", invalid="ignore"):
-        return _product(_shoot(system, X, seg_c, system.sampler(seg_c.stage_times()))[1])
+        return _product(_shoot(system, X, seg_c, system.sampler(times) if fv is None else None, variational=fv)[1])
 
 
 def _solve_cyclic(sens: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -531,7 +552,7 @@ def _residual_size(r: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, np.inf)
 
 
-def _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f):
+def _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f, fv=None):
     """Newton with backtracking: take X + lam dX with the largest lam in 1, 1/2, ... that lowers the
     closing error (after DAMPING_HALVINGS halvings the step is taken anyway), so that a step into
     the pull of a distant orbit (or over a near-neutral mode) is shortened. The trial shooting is
@@ -542,13 +563,14 @@ def _damped_step(system, X, dX, ends, sens, r, size, path, active, seg, f):
     pending = active.copy()
     for attempt in range(DAMPING_HALVINGS + 1):
         trial = X + np.where(pending[:, None], lam[:, None], 0.0)[None] * dX
-        ends_t, sens_t, path_t = _shoot(system, trial, seg, f, record=True)
+        ends_t, sens_t, path_t = _shoot(system, trial, seg, f, record=True, variational=fv)
         r_t = ends_t - np.roll(trial, -1, axis=0)
         size_t = _residual_size(r_t)
         floor = 1e-12 * (1.0 + np.max(np.abs(trial), axis=(0, 2)))       # round-off: nothing left to lower
         take = pending & ((size_t < size) | (size_t < floor) | (attempt == DAMPING_HALVINGS))
         X, ends, sens, r = _take(take, (trial, X), (ends_t, ends), (sens_t, sens), (r_t, r))
-        path = np.where(take.reshape(1, 1, -1, 1, 1), path_t, path)
+        path = (np.where(take.reshape(1, 1, -1, 1), path_t[0], path[0]),
+                np.where(take.reshape(1, 1, -1, 1, 1), path_t[1], path[1]))
         size = np.where(take, size_t, size)
         pending &= ~take
         if not pending.any():

@@ -402,7 +402,7 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     models = tuple(as_load_model(m) for m in models)
     flyers = [m.flyer for m in models]
     shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
-    derivs = _derivatives(models)
+    derivs, quadrature = _derivatives_and_series(models)
     A1 = np.stack([averaged_matrix(d) for d in derivs])
     where = "hover" if all(f.flight.hover for f in flyers) else "trim"
     scales = np.array([_scales(f) for f in flyers])
@@ -412,7 +412,12 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     if options.level == "averaged":
         return StabilityBatch(models, options, derivs, A1, ratio, (direct,))
     grid = CycleGrid.build(1.0, shared_breakpoint_phases(flyers), 24, 2)   # the system's cycle_grid()
-    series = batch_derivative_series(models, grid.t)          # shared by the system and k_theta's closed form
+    phase = quadrature[0]
+    if not options.third_order and phase.shape == grid.t.shape and np.max(np.abs(phase - grid.t)) <= SAME_NODES:
+        series = quadrature[1:]        # the derivatives' own quadrature is this grid: its g0, G serve
+        # (not for third order: its nested central differences amplify the 1e-16 node shift to ~1e-6)
+    else:
+        series = batch_derivative_series(models, grid.t)      # shared by the system and k_theta's closed form
     system = hover_batch_system(models, options.aero, series=(grid.t,) + series)
     T = np.asarray(system.time_scale, dtype=float)
     at_trim = averaging_terms(system, np.zeros((len(models), 4)), grid)      # also the equilibrium's start
@@ -436,13 +441,24 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
                           series[1])
 
 
+SAME_NODES = 1e-14     # phases closer than this: the derivatives' quadrature and the system's grid coincide
+
+
 def _derivatives(models) -> tuple[StabilityDerivatives, ...]:
     """G(t), g0(t) of every member on its cycle quadrature (the members share its phases)."""
+    return _derivatives_and_series(models)[0]
+
+
+def _derivatives_and_series(models):
+    """(_derivatives, (phases (nt,), g0 (B, nt, 3), G (B, nt, 3, 3))): the series on the
+    quadrature as well, which the time-periodic system reuses where its grid has the same nodes
+    (the hover quadrature and the system's 24-node grid agree to round-off)."""
     t0, w = models[0].flyer.kinematics.cycle_quadrature()
     phase = t0 / models[0].flyer.kinematics.period
     g0, G = batch_derivative_series(models, phase)
-    return tuple(StabilityDerivatives(m.flyer, phase * m.flyer.kinematics.period, w, g0[b], G[b])
-                 for b, m in enumerate(models))
+    derivs = tuple(StabilityDerivatives(m.flyer, phase * m.flyer.kinematics.period, w, g0[b], G[b])
+                   for b, m in enumerate(models))
+    return derivs, (phase, g0, G)
 
 
 def _scales(flyer) -> list[float]:

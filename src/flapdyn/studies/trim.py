@@ -423,15 +423,16 @@ def trim(subject, method: str | None = None, solve_for=None, *, sensitivity: boo
         loads, res = _residual(model)
         return TrimResult(flyer, "none", (), {}, loads, res, success=_balanced(res),
                           reason="" if _balanced(res) else _imbalance_text(flyer, loads), model=model)
+    top45 = None
     if method == "sftc":
         solve_for = tuple(solve_for or DEFAULT_TRIM_VARIABLES["sftc"])
-        result = _trim_sftc(model, solve_for)
+        result, top45 = _sftc_and_top45(model, solve_for)
     else:
         solve_for = tuple(solve_for or DEFAULT_TRIM_VARIABLES["aftc"])
         result = _trim_aftc(model, solve_for)
     result = replace(result, initial={n: get_variable(flyer, n) for n in solve_for})
     if sensitivity and result.success:
-        result = replace(result, sensitivity=_density_sensitivity(result, method))
+        result = replace(result, sensitivity=_density_sensitivity(result, method, top45))
     return result
 
 
@@ -464,25 +465,50 @@ def _check_sftc(flyer: Flyer) -> None:
                          f"the symmetric trim (sftc) needs alpha_u = alpha_d = {math.degrees(pitch.downstroke):.4g} deg")
 
 
-def _trim_sftc(model: LoadModel, solve_for: tuple) -> TrimResult:
+def _trim_sftc(model: LoadModel, solve_for: tuple, top45_hint: float | None = None) -> TrimResult:
+    """The symmetric trim; ``top45_hint``: a guess of the mean lift at alpha = 45 deg [N] (the
+    density sensitivity passes 1.01 times the unbumped one), used for the sin(2 alpha) closed form
+    where one evaluation confirms it, saving the evaluation at 45 deg."""
+    return _sftc_and_top45(model, solve_for, top45_hint)[0]
+
+
+def _sftc_and_top45(model: LoadModel, solve_for: tuple, top45_hint: float | None = None):
+    """(_trim_sftc's result, the mean lift at alpha = 45 deg [N] where it was evaluated, else None).
+    Every trial's model and mean loads are kept, so the trimmed flyer's loads are not computed
+    again."""
     flyer = model.flyer
     if len(solve_for) != 1 or solve_for[0] not in SFTC_VARIABLES:
         raise InputError("analysis.trim_for", ",".join(solve_for), f"sftc solves for one of: {', '.join(SFTC_VARIABLES)}")
     _check_sftc(flyer)
     name = solve_for[0]
     W = flyer.weight
+    seen: dict = {}
+
+    def evaluate(x):
+        if x not in seen:
+            m = _with(model, name, x)
+            seen[x] = (m, mean_loads(m))
+        return seen[x]
 
     def lift(x):
-        m = _with(model, name, x)
-        return earth_components(m.flyer, *mean_loads(m)[:2])[1]
+        m, loads = evaluate(x)
+        return earth_components(m.flyer, *loads[:2])[1]
 
+    def result(x):
+        trimmed, loads = evaluate(x)
+        return _sftc_result(trimmed, name, x, loads, get_variable(flyer, name))
+
+    if name == "alpha" and top45_hint is not None and top45_hint >= W:
+        exact = _sin2alpha_root(lift, W, top45_hint)
+        if exact is not None:
+            return result(exact), None
+    top45 = None
     lo, hi = BOUNDS[name]
     if name == "alpha" and (top45 := lift(math.pi / 4)) >= W:
         hi = math.pi / 4       # lower (low-drag) branch: lift rises from 0 at alpha = 0
         exact = _sin2alpha_root(lift, W, top45)
         if exact is not None:
-            trimmed = _with(model, name, exact)
-            return _sftc_result(trimmed, name, exact, mean_loads(trimmed), get_variable(flyer, name))
+            return result(exact), top45
     elif name == "alpha":
         best = minimize_scalar(lambda a: -lift(a), bounds=(math.radians(0.5), math.radians(89.5)),
                                method="bounded", options={"xatol": 1e-10})
@@ -493,30 +519,29 @@ def _trim_sftc(model: LoadModel, solve_for: tuple) -> TrimResult:
             reason = (f"the largest mean lift (alpha = {math.degrees(hi):.1f} deg) is {100 * top / W:.1f} % of the "
                       f"weight, {100 * (1 - top / W):.1f} % short; at this amplitude the frequency must be at "
                       f"least {f_min:.4g} Hz")
-            return _failed(model, "sftc", solve_for, reason, shortfall=1 - top / W, minimum_frequency=f_min)
+            return _failed(model, "sftc", solve_for, reason, shortfall=1 - top / W, minimum_frequency=f_min), top45
     elif name == "frequency":
         f0 = flyer.kinematics.frequency
         L0 = lift(f0)
         if L0 <= NO_LIFT * W:
             return _failed(model, "sftc", solve_for, "the mean lift is not positive at any frequency "
-                           "(the pitch angle gives no lift)", shortfall=1.0)
+                           "(the pitch angle gives no lift)", shortfall=1.0), top45
         guess = f0 * math.sqrt(W / L0)
         if not BOUNDS["frequency"][0] < guess < BOUNDS["frequency"][1] / 2:
             return _failed(model, "sftc", solve_for, f"balance needs f ~ {guess:.3g} Hz, outside "
-                           f"({BOUNDS['frequency'][0]:g}, {BOUNDS['frequency'][1] / 2:g}) Hz", shortfall=1.0)
+                           f"({BOUNDS['frequency'][0]:g}, {BOUNDS['frequency'][1] / 2:g}) Hz", shortfall=1.0), top45
         lo, hi = guess / 2, guess * 2
     else:
         top = lift(hi)
         if top < W:
             reason = (f"even at amplitude {math.degrees(hi):.1f} deg the mean lift is {100 * top / W:.1f} % of the "
                       f"weight, {100 * (1 - top / W):.1f} % short")
-            return _failed(model, "sftc", solve_for, reason, shortfall=1 - top / W)
+            return _failed(model, "sftc", solve_for, reason, shortfall=1 - top / W), top45
     if lift(lo) - W > 0:
         return _failed(model, "sftc", solve_for, f"the mean lift exceeds the weight already at the smallest {name} "
-                       f"({_display(name, lo):.3g}): the flyer is too light for these kinematics", shortfall=0.0)
+                       f"({_display(name, lo):.3g}): the flyer is too light for these kinematics", shortfall=0.0), top45
     x = brentq(lambda v: lift(v) - W, lo, hi, xtol=1e-14, rtol=1e-14, maxiter=200)
-    trimmed = _with(model, name, x)
-    return _sftc_result(trimmed, name, x, mean_loads(trimmed), get_variable(flyer, name))
+    return result(x), top45
 
 
 def _sin2alpha_root(lift, W: float, top45: float) -> float | None:
@@ -585,13 +610,16 @@ def _aftc_failure(model: LoadModel, res, at_bound, values) -> tuple[str, dict]:
     return text, info
 
 
-def _density_sensitivity(result: TrimResult, method: str) -> dict:
+def _density_sensitivity(result: TrimResult, method: str, top45: float | None = None) -> dict:
     """Change of each solved variable for +1 % air density (a +1 % change of every aerodynamic
-    load); large values flag the ill-conditioned trim near alpha = 45 deg (seed 000 note)."""
+    load); large values flag the ill-conditioned trim near alpha = 45 deg (seed 000 note).
+    ``top45``: the unbumped mean lift at 45 deg [N], if the trim evaluated it; 1.01 times it
+    serves the bumped closed-form trim where one evaluation confirms it (loads linear in density)."""
     flyer = result.flyer
     bumped = result.model.for_flyer(flyer.replace(environment=replace(flyer.environment,
                                                                       air_density=flyer.environment.air_density * 1.01)))
-    again = _trim_sftc(bumped, result.solved_for) if method == "sftc" else _trim_aftc(bumped, result.solved_for)
+    hint = None if top45 is None else 1.01 * top45
+    again = _trim_sftc(bumped, result.solved_for, hint) if method == "sftc" else _trim_aftc(bumped, result.solved_for)
     if not again.success:
         return {}
     out = {}

@@ -14,7 +14,9 @@ of the model's loads at the trim state, so the only nonlinearity is the rigid-bo
 the system seed 001 averages. aero = "full": the model's loads at the actual state (exact |v|,
 angle of attack and moment arms). Both give integrators a vectorized sampler: the linearized
 one tabulates g0 and G once, the full one the kinematics at the stage times, and each stage is
-one call of the model on all states at their own times (LoadModel.evaluate).
+one call of the model on all states at their own times (LoadModel.evaluate). The linearized
+field also gives a real variational sampler (PeriodicSystem.variational: F and J v in real
+arithmetic, J analytic), which Floquet analysis uses instead of the complex step of the sampler.
 
 ``hover_batch_system`` stacks B flyers into one system for parameter studies and for the
 stability report (a single flyer is a batch of one): its time is the phase s = t / T_b in [0, 1)
@@ -32,7 +34,7 @@ from flapdyn.aero.loads import map_kinematics, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
 from flapdyn.numerics.cycle_grid import CycleGrid
-from flapdyn.systems.periodic import PeriodicSystem
+from flapdyn.systems.periodic import PeriodicSystem, Samplers
 
 STATE_NAMES = ("u", "w", "q", "theta")
 TABLE_NODES = 32      # Gauss nodes per smooth piece of the load tables the integrators interpolate
@@ -126,7 +128,8 @@ def hover_system(model, aero: str = "linearized") -> PeriodicSystem:
     field = _Field([model], aero, batched=False)
     return PeriodicSystem(rhs=field.rhs, period=k.period, state_names=STATE_NAMES,
                           breakpoints=tuple(k.breakpoints()), name=f"hover:{model.flyer.name}:{model.name}:{aero}",
-                          sampler_factory=field.sampler, angles=(3,), segments=hover_segments(aero))
+                          sampler_factory=Samplers(field.sampler, field.variational), angles=(3,),
+                          segments=hover_segments(aero))
 
 
 def hover_batch_system(models, aero: str = "linearized", *, series=None) -> PeriodicSystem:
@@ -161,7 +164,8 @@ def hover_batch_system(models, aero: str = "linearized", *, series=None) -> Peri
         t = np.asarray(t, dtype=float)
         field._cache[(t.shape, t.tobytes())] = (g0, G)
     return PeriodicSystem(rhs=field.rhs, period=1.0, state_names=STATE_NAMES, breakpoints=exact,
-                          name=f"hover batch of {len(models)}:{aero}", sampler_factory=field.sampler,
+                          name=f"hover batch of {len(models)}:{aero}",
+                          sampler_factory=Samplers(field.sampler, field.variational),
                           batch=len(models), time_scale=field.periods, angles=(3,),
                           segments=hover_segments(aero))
 
@@ -211,7 +215,8 @@ class _Field:
         self.chi0 = np.stack([f.trim_state() for f in flyers])                # (B, 4)
         self.scale = self.periods if batched else np.ones(1)                   # seconds per unit of system time
         self.loads = stack_loads(models) if batched else models[0]
-        self._cache, self._tables, self._nodes, self._shaped = {}, {}, None, {}
+        self._cache, self._tables, self._nodes, self._shaped, self._variational = {}, {}, None, {}, {}
+        self._interpolated = {}
 
     # ------------------------------------------------------------------ helpers over the batch
     def _members(self, axis: int, ndim: int):
@@ -280,15 +285,23 @@ class _Field:
         """g0 and G per unit mass / inertia at the stage times (nt, B, 3), (nt, B, 3, 3)^T: computed
         on a Gauss grid (TABLE_NODES per smooth piece, at least TABLE_SEGMENTS pieces) and carried
         to the stage times by the pieces' Legendre interpolants (tested to agree with direct
-        evaluation to ~1e-14 relative)."""
+        evaluation to ~1e-14 relative); g0 and G in one interpolation, cached per set of times
+        (shared by the sampler and the variational sampler)."""
         if self._nodes is None:
             grid = CycleGrid.build(self.period, self.breakpoints, TABLE_NODES, TABLE_SEGMENTS)
             g0, G = self._series(grid.t)
             self._nodes = (grid, np.moveaxis(g0, 0, 1), np.moveaxis(G, 0, 1))       # nodes first
-        grid, g0, G = self._nodes
-        base = grid.interpolate(g0, times)                                           # (nt, B, 3)
-        Gt = np.ascontiguousarray(np.swapaxes(grid.interpolate(G, times), -1, -2))  # (nt, B, 3, 3)
-        return base, Gt
+        key = (times.shape, times.tobytes())
+        if key not in self._interpolated:
+            if len(self._interpolated) >= 4:
+                self._interpolated.pop(next(iter(self._interpolated)))
+            grid, g0, G = self._nodes
+            B = g0.shape[1]
+            both = grid.interpolate(np.concatenate([g0, G.reshape(G.shape[:2] + (9,))], axis=-1), times)   # one pass
+            base = np.ascontiguousarray(both[..., :3])                                        # (nt, B, 3)
+            Gt = np.ascontiguousarray(np.swapaxes(both[..., 3:].reshape((len(times), B, 3, 3)), -1, -2))
+            self._interpolated[key] = (base, Gt)
+        return self._interpolated[key]
 
     def _linear_sampler(self, base, Gt):
         """The linearized field at the stage times: the tables come pre-multiplied by the members'
@@ -338,6 +351,67 @@ class _Field:
             out[..., 3] = qs
             return out.reshape(x.shape)
         return f
+
+    def variational(self, times):
+        """g(X, k) in the tangent layout of PeriodicSystem.variational for the linearized loads
+        (None for the full loads: their Jacobian is taken by complex step of the sampler).
+
+        The field is F(x) = x A(t) + b(t) + N(x) in row-vector form: A holds T_b G(t)^T, the
+        kinematic rows (theta' = q) and the trim-state parts of -q w and q u; N(x) = [-s q w - g s
+        sin(theta0 + theta), s q u + g s cos(theta0 + theta), 0, 0] (s = T_b, or 1 in physical
+        time). Its Jacobian adds to A the block K(x) (rows u, w, q, theta; columns of the u' and w'
+        rates), and the homogeneous row carries N(x) - x K(x); both are linear in
+        v = (u, w, q, cos, sin, q u, q w, theta cos, theta sin), so a stage is
+        X @ ([[A, 0], [b, 0]] + [v C, 0]): the nine entries of v and two small matrix products."""
+        if self.aero != "linearized":
+            return None
+        key = (times.shape, times.tobytes())
+        if key not in self._variational:
+            if len(self._variational) >= 4:
+                self._variational.pop(next(iter(self._variational)))
+            self._variational[key] = self._variational_tables(times)
+        Ta, C, th0 = self._variational[key]
+        zero_th0 = bool(np.all(th0 == 0.0))
+
+        def g(X, k):
+            """X (S, B, 5, 5) in the tangent layout: rows [F, 0] and [J v_j, 0]."""
+            M = Ta[k]                                                          # a new array
+            x0 = X[..., 0, :]                                                  # (S, B, 5)
+            v = np.empty(x0.shape[:-1] + (9,))
+            v[..., :3] = x0[..., :3]
+            TH = x0[..., 3] if zero_th0 else x0[..., 3] + th0
+            np.cos(TH, out=v[..., 3])
+            np.sin(TH, out=v[..., 4])
+            np.multiply(x0[..., 2:3], x0[..., 0:2], out=v[..., 5:7])          # q u, q w
+            np.multiply(v[..., 3:5], x0[..., 3:4], out=v[..., 7:9])           # theta cos, theta sin
+            M[..., :2] += (v[..., None, :] @ C).reshape(x0.shape[:-1] + (5, 2))
+            return X @ M
+        return g
+
+    def _variational_tables(self, times):
+        """[[A, 0], [b, 0]] at the stage times (nt, B, 5, 5), the map C (B, 9, 10) from v to K
+        (variational) and theta0 per member (B,)."""
+        base, Gt = self._linear_tables(times)                                  # (nt, B, 3), (nt, B, 3, 3)
+        B = len(self.g)
+        s = self.scale if self.batched else np.ones(B)                         # (B,)
+        gs = self.g * s
+        u0, w0, th0 = self.chi0[:, 0], self.chi0[:, 1], self.chi0[:, 3]
+        Ta = np.zeros((len(times), B, 5, 5))
+        Ta[..., :3, :3] = s[:, None, None] * Gt
+        Ta[..., 2, 0] -= s * w0
+        Ta[..., 2, 1] += s * u0
+        Ta[..., 2, 3] = s
+        Ta[..., 4, :3] = s[:, None] * base
+        C = np.zeros((B, 9, 10))        # v = (u, w, q, c, sn, qu, qw, c th, sn th); K rows u, w, q, th, 1
+        C[:, 2, 1] = s                  # K[u] = (0, s q)
+        C[:, 2, 2] = -s                 # K[w] = (-s q, 0)
+        C[:, 1, 4] = -s                 # K[q] = (-s w, s u)
+        C[:, 0, 5] = s
+        C[:, 3, 6] = -gs                # K[theta] = (-g s cos, -g s sin)
+        C[:, 4, 7] = -gs
+        C[:, 6, 8], C[:, 4, 8], C[:, 7, 8] = s, -gs, gs      # N - x K: (s qw - gs sn + gs c th,
+        C[:, 5, 9], C[:, 3, 9], C[:, 8, 9] = -s, gs, gs      #          -s qu + gs c + gs sn th)
+        return Ta, C, th0[None, :]
 
     def _kinematics(self, times):
         """The kinematic state at the stage times: (nt,) arrays, or (B, nt) for a batch."""

@@ -19,6 +19,26 @@ import numpy as np
 
 
 @dataclass(frozen=True)
+class Samplers:
+    """A sampler factory with its real variational companion (PeriodicSystem.sampler_factory).
+
+    Parameters
+    ----------
+    sampler : callable
+        ``sampler(times)`` -> f(x, k), the field at tabulated stage times [system time].
+    variational : callable
+        ``variational(times)`` -> g(X, k) in the tangent layout of `PeriodicSystem.variational`,
+        or None where the system has none at these times.
+    """
+
+    sampler: Callable
+    variational: Callable
+
+    def __call__(self, times):
+        return self.sampler(times)
+
+
+@dataclass(frozen=True)
 class PeriodicSystem:
     """A time-periodic vector field x' = F(x, t) with F(x, t + T) = F(x, t).
 
@@ -40,7 +60,8 @@ class PeriodicSystem:
         A label.
     sampler_factory : callable, optional
         ``sampler_factory(times)`` -> f(x, k), a fast vectorized field at tabulated stage times
-        (see `sampler`).
+        (see `sampler`). A `Samplers` pair also gives the real variational sampler (see
+        `variational`); it belongs to the sampler, so replacing the sampler factory drops it.
     batch : int, optional
         B systems stacked (same period and breakpoints); results get a leading batch axis.
     angles : tuple of int
@@ -85,6 +106,32 @@ class PeriodicSystem:
         def f(x, k):
             return np.stack([self.rhs(x[s], times[ks:ks + 1])[..., 0, :] for s, ks in enumerate(k)])
         return f
+
+    def variational(self, times) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+        """The field and its Jacobian at fixed stage times, in real arithmetic (or None).
+
+        The tangent layout: X (S, B, n + 1, n + 1) holds, for row s and batch member b, the state
+        and n tangent vectors as rows, each with a homogeneous last entry: X[s, b, 0] = [x, 1],
+        X[s, b, j] = [v_j, 0] (j = 1..n). ``g(X, k)`` returns a new array of the same shape with
+        rows [F(x, t), 0] and [J(x, t) v_j, 0], t = times[k[s]], J = dF/dx. Classical RK4 applied
+        to this array integrates the state and its variational equations together, which gives
+        the exact Jacobian of the discrete RK4 flow, as the complex step of the sampler does.
+
+        Parameters
+        ----------
+        times : array_like
+            The stage times [system time].
+
+        Returns
+        -------
+        callable or None
+            ``g(X, k)`` as above (B = 1 for a system without a batch), or None where the system
+            supplies none (the analyses then use the complex step of `sampler`).
+        """
+        factory = getattr(self.sampler_factory, "variational", None)
+        if factory is None:
+            return None
+        return factory(np.asarray(times, dtype=float))
 
     @property
     def dimension(self) -> int:
