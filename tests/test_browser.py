@@ -187,21 +187,26 @@ def _docs_page() -> Path:
 
 def test_a_page_of_the_built_docs_site_renders_in_chromium(browser, artifacts):
     page = _docs_page()
+    if not page.is_file() and os.environ.get("FLAPDYN_DOCS_HTML"):
+        pytest.fail(f"FLAPDYN_DOCS_HTML names {page}, which does not exist", pytrace=False)
     if not page.is_file():
         pytest.skip(f"the documentation site is not built ({page} missing; build it with "
                     "`python -m sphinx -W --keep-going -b html docs docs/_build/html`, or set FLAPDYN_DOCS_HTML)")
     root = next((d for d in (page.parent, *list(page.parent.parents)[:3]) if (d / "_static").is_dir()), page.parent)
-    for name, viewport in (("desktop", DESKTOP), ("phone", PHONE)):
-        visit = Visit(browser, page.resolve().as_uri(), viewport, allowed_root=root)
+    # the page, and the gallery's first example next to it: its figures were made at build time
+    example = root / "auto_examples" / "plot_1_hawkmoth_report.html"
+    pages = [(page, 0)] + ([(example, 1)] if example.is_file() and example != page else [])
+    for (shown, figures), (name, viewport) in [(p, v) for p in pages for v in (("desktop", DESKTOP), ("phone", PHONE))]:
+        visit = Visit(browser, shown.resolve().as_uri(), viewport, allowed_root=root)
         try:
             visit.check_clean()
             assert visit.blocked == [], f"the page asks the network for {visit.blocked} (the site must work offline)"
-            visit.check_figures()
+            visit.check_figures(at_least=figures)
             assert visit.page.title().strip()
             assert visit.page.locator("h1").count() >= 1 and visit.page.locator("h1").first.inner_text().strip()
             if name == "phone":
                 sizes = visit.overflow()
                 assert sizes["doc"] <= sizes["inner"], sizes
-            visit.screenshot(artifacts / f"docs-{page.stem}-{name}.png")
+            visit.screenshot(artifacts / f"docs-{shown.stem}-{name}.png")
         finally:
             visit.close()
