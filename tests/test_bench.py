@@ -68,3 +68,44 @@ def test_the_breakdown_is_printed_under_the_table():
     text = bench.render_bench(result)
     assert "hawkmoth_full, stage by stage (each run on its own): trim 0.91 ms, periodic orbit 21.07 ms" in text
     assert "peak memory of one full report: 2.6 MiB" in text
+
+
+class _FakeSweep:
+    """Stands in for bench._SweepCase: a sweep 'takes' 1 s on one worker, 0.55 s on more."""
+
+    def __init__(self):
+        self.calls, self.closed = [], False
+
+    def __call__(self, workers=None):
+        self.calls.append(workers)
+        return 1.0 if workers == 1 else 0.55
+
+    def worker_memory(self, workers):
+        return {"rss": 150 * 2 ** 20, "peak_rss": 200 * 2 ** 20}
+
+    def close(self):
+        self.closed = True
+
+
+def test_a_sweep_case_reports_scaling_and_worker_memory_from_its_own_measurements(monkeypatch):
+    """The scaling is the ratio of the throughputs measured in the run (one worker against one per
+    CPU, alternating), the worker memory what the workers report; both are printed."""
+    monkeypatch.setattr(bench.os, "cpu_count", lambda: 2)
+    fake = _FakeSweep()
+    c = bench._sweep_case("a study", fake, lambda: None, 10.0, {"points": 1000, "all_cores": True}, 3, 1)
+    assert fake.closed and sorted(fake.calls) == [1] * 4 + [2] * 4          # warm-up + 3 repeats each
+    assert fake.calls[2:] == [2, 1] * 3                                      # alternating after the warm-ups
+    assert c["median_s"] == 0.55 and c["median_1_worker_s"] == 1.0
+    assert c["points_per_second"] == pytest.approx(1000 / 0.55)
+    assert c["points_per_second_1_worker"] == pytest.approx(1000.0)
+    assert c["scaling"] == pytest.approx(c["points_per_second"] / c["points_per_second_1_worker"])
+    assert (c["worker_rss_mib"], c["worker_peak_rss_mib"]) == (150.0, 200.0)
+    text = bench.render_bench({"repeat": 3, "baseline_repeat": 1, "machine": {"cores_used": "all cores"},
+                               "cases": {"sweep_full": c}, "skipped": {}})
+    assert "1000 points/s on 1 worker: scaling 1 -> 2 workers 1.82x" in text
+    assert "worker resident memory 150 MiB (peak 200 MiB, RSS)" in text
+
+
+def test_a_worker_reports_its_resident_memory():
+    m = bench._worker_memory()
+    assert 0 < m["rss"] <= m["peak_rss"] * 1.01

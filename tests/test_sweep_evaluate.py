@@ -76,3 +76,43 @@ def _same(a, b, name):
         np.testing.assert_allclose(a, b, rtol=1e-8, atol=1e-9, err_msg=name)
     else:
         np.testing.assert_array_equal(a, b, err_msg=name)
+
+def _same_flyer(a, b):
+    if isinstance(a, InputError) or isinstance(b, InputError):
+        return type(a) is type(b) and str(a) == str(b)
+    return a == b and a.sources == b.sources
+
+
+@pytest.mark.parametrize("assignments", [
+    # the frequency, body and environment: the base flyer with the attributes replaced
+    {"kinematics.frequency": [25.0, 31.5, -2.0, 40.0], "body.mass": [0.0016, 0.0019, 0.0016, 0.02],
+     "environment.air_density": [1.225, 1.0, 1.1, 1.2]},
+    # the first point refused: the next one is the one built both ways
+    {"body.hinge_chord_fraction": [1.4, 0.2, 0.35]},
+    # a field with a conversion (degrees, an alias): every point the full way
+    {"kinematics.pitch.alpha_deg": [20.0, 35.0], "kinematics.frequency": [25.0, 30.0]},
+])
+def test_a_batch_of_flyers_equals_the_flyers_built_one_by_one(assignments):
+    """FlyerTemplate.flyers (the short way where the swept fields allow it) gives the flyers, their
+    sources and the errors that FlyerTemplate.flyer gives point by point."""
+    template = FlyerTemplate("hawkmoth", {"kinematics.stroke.waveform": "triangular"})
+    a = {k: np.asarray(v) for k, v in assignments.items()}
+    batch = template.flyers(a)
+    for i, got in enumerate(batch):
+        try:
+            want = template.flyer({k: v[i] for k, v in a.items()})
+        except InputError as exc:
+            want = exc
+        assert _same_flyer(got, want), i
+
+
+def test_direct_fields_build_one_flyer_the_full_way_per_batch(monkeypatch):
+    template = FlyerTemplate("hawkmoth")
+    full = []
+    real = template._full
+    monkeypatch.setattr(template, "_full", lambda point: full.append(point) or real(point))
+    a = {"kinematics.frequency": np.linspace(25.0, 40.0, 6), "body.hinge_chord_fraction": np.full(6, 0.3)}
+    a["body.hinge_chord_fraction"][3] = 1.4                      # refused: built the full way for its error
+    flyers = template.flyers(a)
+    assert [type(f).__name__ for f in flyers] == ["Flyer"] * 3 + ["InputError"] + ["Flyer"] * 2
+    assert [p["kinematics.frequency"] for p in full] == [a["kinematics.frequency"][0], a["kinematics.frequency"][3]]

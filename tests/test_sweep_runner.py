@@ -627,3 +627,13 @@ def test_store_and_netcdf_follow_cf(tmp_path, template, address):
         assert len(history) == 2 and "created by" in history[0] and "computed 4 points" in history[1]
     assert back["status"].attrs["flag_values"].dtype == back["status"].dtype == np.int8
     assert flat["chunk_done"].attrs["flag_meanings"] == "not_done evaluated task_failed"
+
+
+def test_the_default_chunk_size_is_the_levels_unless_the_study_is_small():
+    from flapdyn.studies.sweep.runner import DEFAULT_CHUNK, default_chunk_size
+
+    assert default_chunk_size("averaged", 10**6, 2) == DEFAULT_CHUNK["averaged"]
+    assert default_chunk_size("full", 10**6, 2) == DEFAULT_CHUNK["full"]
+    assert default_chunk_size("averaged", 2000, 2) == 250              # 4 tasks per worker at least
+    assert default_chunk_size("full", 3, 2) == 1
+    assert default_chunk_size("averaged", 10, None) == DEFAULT_CHUNK["averaged"]     # workers unknown

@@ -31,15 +31,18 @@ Cases
   analyses. Plain way: plain_reference.model_report of the same model without its trim.
 - sweep_trim_averaged: an 8192-point Monte-Carlo study of the hawkmoth (frequency and hinge drawn
   uniformly), trim + derivatives + Lambda_1 eigenvalues per point, on a dask LocalCluster with one
-  worker per CPU (these two cases use every core; the cluster's start-up is not timed). Plain
-  way: the points one at a time in this process (each a batch of one through the same code, as
-  `flapdyn analyze` evaluates a flyer), timed on 128 points and scaled.
-- The breakdown: each stage of hawkmoth_full timed on its own (trim, derivatives, direct and
-  second-order averaging, linear Floquet, the periodic orbit) and the peak memory of one report,
-  printed under the table whenever hawkmoth_full runs.
+  worker per CPU (these two cases use every core; the cluster's start-up is not timed; the
+  sweep's default chunk size, runner.DEFAULT_CHUNK). The same sweeps on a one-worker cluster,
+  alternating with them, give the scaling from 1 worker to one per CPU; after them the largest
+  resident memory (RSS, psutil) and peak RSS (getrusage) of a worker are printed. Plain way: the
+  points one at a time in this process (each a batch of one through the same code, as `flapdyn
+  analyze` evaluates a flyer), timed on 128 points and scaled.
 - sweep_full: 2048 points of the same study with everything per point (trim, derivatives,
   Lambda_1 + Lambda_2, Floquet about hover and of the true orbit, verdict); plain way timed on 16
   points and scaled.
+- The breakdown: each stage of hawkmoth_full timed on its own (trim, derivatives, direct and
+  second-order averaging, linear Floquet, the periodic orbit) and the peak memory of one report,
+  printed under the table whenever hawkmoth_full runs.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from __future__ import annotations
 import os
 import platform
 import statistics
+import sys
 import time
 
 from flapdyn.interfaces.arguments import extra_missing
@@ -69,8 +73,10 @@ CASES = {
                              "h = 10",
     "analyze_with_surrogate": "the whole report of the hawkmoth with its narrow quasi-steady surrogate as the load "
                               "model (trim none)",
-    "sweep_trim_averaged": "8192-point Monte-Carlo study of the hawkmoth, level averaged, on a local dask cluster",
-    "sweep_full": "2048-point Monte-Carlo study of the hawkmoth, level full, on a local dask cluster",
+    "sweep_trim_averaged": "8192-point Monte-Carlo study of the hawkmoth, level averaged, on a local dask cluster "
+                           "(one worker per CPU; and one worker, for the scaling)",
+    "sweep_full": "2048-point Monte-Carlo study of the hawkmoth, level full, on a local dask cluster (one worker per "
+                  "CPU; and one worker, for the scaling)",
 }
 NEEDS_EXTRA = {"sweep_trim_averaged": "sweep", "sweep_full": "sweep"}   # case -> the extra it needs
 
@@ -86,7 +92,15 @@ def _median_time(fn, repeat: int) -> float:
 
 
 def cases():
-    """name -> (description, fast, plain[, scale, meta]) of every case (the names of CASES)."""
+    """Every case of the bench, ready to time.
+
+    Returns
+    -------
+    dict
+        Case name (those of CASES, in order) -> (description, fast, plain[, scale, meta]):
+        callables timing the array code and the plain way, ``scale`` the factor that turns the
+        plain way's timed part into the whole job, ``meta`` e.g. {"points": N, "all_cores": True}.
+    """
     import numpy as np
 
     from flapdyn.aero.quasi_steady import quasi_steady_loads
@@ -146,7 +160,8 @@ def cases():
 
 
 def surrogate_cases(trimmed) -> dict:
-    """The two surrogate cases (module docstring) of the trimmed hawkmoth."""
+    """The two surrogate cases (module docstring) of the trimmed hawkmoth ``trimmed`` (a Flyer),
+    as entries of :func:`cases`."""
     from flapdyn.aero.surrogate import SurrogateModel
     from flapdyn.interfaces import plain_reference as plain
     from flapdyn.studies.report import analyze
@@ -169,15 +184,25 @@ def surrogate_cases(trimmed) -> dict:
 
 
 LOAD_MODEL_CASES = ("quasi_steady", "unsteady")     # the built-in models get a report case each
-SWEEPS = {"sweep_trim_averaged": ("averaged", 8192, 256, 128), "sweep_full": ("full", 2048, 64, 16)}
+# case -> (level, points, points of the plain way); chunks: the sweep's default for the level
+SWEEPS = {"sweep_trim_averaged": ("averaged", 8192, 128), "sweep_full": ("full", 2048, 16)}
 
 
 def sweep_cases() -> dict:
-    """The two study benchmarks: (description, fast, plain, scale, {"points": N, "all_cores": True})."""
+    """The two study benchmarks.
+
+    Returns
+    -------
+    dict
+        Case name -> (description, fast, plain, scale, meta): ``fast`` a :class:`_SweepCase`
+        (``fast(workers)`` times one sweep on a LocalCluster of that many workers), ``plain``
+        the points one at a time in this process, ``scale`` = points / plain points, and
+        ``meta`` = {"points": N, "all_cores": True}.
+    """
     out = {}
-    for name, (level, points, chunk, plain_points) in SWEEPS.items():
+    for name, (level, points, plain_points) in SWEEPS.items():
         out[name] = (CASES[name],
-                     _SweepCase(level, points, chunk), _PlainSweep(level, plain_points), points / plain_points,
+                     _SweepCase(level, points), _PlainSweep(level, plain_points), points / plain_points,
                      {"points": points, "all_cores": True})
     return out
 
@@ -192,36 +217,56 @@ def _study(level, points):
     return FlyerTemplate("hawkmoth"), design, SweepOptions(level=level)
 
 
+def _worker_memory() -> dict:
+    """On a dask worker: its resident memory now and its peak [bytes] (psutil, getrusage)."""
+    import resource
+
+    import psutil
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * (1 if sys.platform == "darwin" else 1024)
+    return {"rss": psutil.Process().memory_info().rss, "peak_rss": peak}
+
+
 class _SweepCase:
-    """One timed sweep on a LocalCluster started at the first call and kept for the repeats;
-    returns the compute time (start-up excluded)."""
+    """Timed sweeps of one study: ``self(workers)`` runs it once on a LocalCluster of ``workers``
+    processes (started at the first call for that count and kept for the repeats, the sweep's
+    default chunk size) and returns the compute time [s] (cluster start-up excluded)."""
 
-    def __init__(self, level, points, chunk):
-        self.level, self.points, self.chunk, self.client = level, points, chunk, None
+    def __init__(self, level, points):
+        self.level, self.points, self.clusters = level, points, {}
 
-    def __call__(self) -> float:
-        import tempfile
-
-        from flapdyn.studies.sweep.runner import run_sweep
-
-        if self.client is None:
+    def client(self, workers: int):
+        if workers not in self.clusters:
             from distributed import Client
 
             from flapdyn.studies.sweep.runner import start_local_cluster
 
-            self.cluster = start_local_cluster(os.cpu_count() or 1)
-            self.client = Client(self.cluster)
+            cluster = start_local_cluster(workers)
+            self.clusters[workers] = (cluster, Client(cluster, set_as_default=False))
+        return self.clusters[workers][1]
+
+    def __call__(self, workers: int | None = None) -> float:
+        import tempfile
+
+        from flapdyn.studies.sweep.runner import run_sweep
+
+        client = self.client(workers or os.cpu_count() or 1)
         template, design, options = _study(self.level, self.points)
         with tempfile.TemporaryDirectory() as tmp:
-            summary = run_sweep(template, design, options, os.path.join(tmp, "bench.zarr"), chunk_size=self.chunk,
-                                scheduler=self.client, progress=False)
+            summary = run_sweep(template, design, options, os.path.join(tmp, "bench.zarr"), scheduler=client,
+                                progress=False)
         return summary.compute_s
 
+    def worker_memory(self, workers: int) -> dict:
+        """The largest resident memory and peak resident memory [bytes] over the workers."""
+        info = self.client(workers).run(_worker_memory).values()
+        return {k: max(v[k] for v in info) for k in ("rss", "peak_rss")}
+
     def close(self):
-        if self.client is not None:
-            self.client.close()
-            self.cluster.close()
-            self.client = None
+        for cluster, client in self.clusters.values():
+            client.close()
+            cluster.close()
+        self.clusters = {}
 
 
 class _PlainSweep:
@@ -247,8 +292,33 @@ def _pin_to_one_core() -> str:
 
 
 def run_bench(repeat: int = 15, baseline_repeat: int = 3, only=None, one_core: bool = True) -> dict:
-    """Time every case (or those named in ``only``): median of ``repeat`` runs against the median
-    of ``baseline_repeat`` runs of its plain way, both after one warm-up run, on one core."""
+    """Time the cases against the plain way, in one run.
+
+    Parameters
+    ----------
+    repeat : int, optional
+        Timed runs per case (after one warm-up; the study cases use at most 3).
+    baseline_repeat : int, optional
+        Timed runs of each plain way.
+    only : sequence of str, optional
+        The cases to run (default: all; a case whose extra is missing is skipped).
+    one_core : bool, optional
+        Pin this process to one CPU with one BLAS thread (default True; the study cases lift
+        the pinning for their clusters).
+
+    Returns
+    -------
+    dict
+        "machine" (python, numpy, cpus, cores used), "repeat", "baseline_repeat", "cases" (name
+        -> median_s, plain_median_s [s], speedup_vs_plain; the study cases also points/s on 1
+        worker and on one per CPU, the scaling, worker RSS [MiB]), "skipped" (name -> why) and,
+        when hawkmoth_full runs, "breakdown" (stage medians [s], peak memory [MiB]).
+
+    Raises
+    ------
+    InputError
+        If ``only`` names an unknown case or one whose extra is not installed.
+    """
     from threadpoolctl import threadpool_limits
 
     saved = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
@@ -264,13 +334,14 @@ def run_bench(repeat: int = 15, baseline_repeat: int = 3, only=None, one_core: b
 
 
 def missing_extra(name: str) -> str | None:
-    """The extra a case needs and this installation lacks (None when it can run)."""
+    """The extra (e.g. 'sweep') that case ``name`` needs and this installation lacks, or None."""
     extra = NEEDS_EXTRA.get(name)
     return extra if extra and extra_missing(extra) else None
 
 
 def check_cases(only) -> None:
-    """Refuse unknown case names, and named cases whose extra is not installed (one line each)."""
+    """InputError (one line) for an unknown case name in ``only``, or a named case whose extra is
+    not installed."""
     from flapdyn.errors import InputError
 
     for name in only or ():
@@ -344,25 +415,45 @@ def report_breakdown(repeat: int) -> dict:
 
 
 def _sweep_case(what, fast, baseline, scale, meta, repeat, baseline_repeat) -> dict:
-    """A study case: every core for the cluster (the pinning is lifted meanwhile), the median of
-    the sweeps' compute times, and the plain way on the pinned core."""
+    """A study case: every core for the clusters (the pinning is lifted meanwhile), the median
+    compute time of ``repeat`` sweeps on one worker per CPU and, alternating with them (so that
+    both see the same load), on one worker; the scaling is the ratio of the two throughputs. Then
+    the workers' resident memory, and the plain way on the pinned core."""
     pinned = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
+    workers = os.cpu_count() or 1
+    counts = (workers, 1) if workers > 1 else (1,)
     try:
         if pinned is not None:
-            os.sched_setaffinity(0, range(os.cpu_count() or 1))
-        fast()                                   # start the cluster, warm the workers
-        t_fast = statistics.median(fast() for _ in range(repeat))
+            os.sched_setaffinity(0, range(workers))
+        samples = {w: [] for w in counts}
+        for w in counts:
+            fast(w)                                    # start the cluster, warm the workers
+        for _ in range(repeat):
+            for w in counts:
+                samples[w].append(fast(w))
+        medians = {w: statistics.median(v) for w, v in samples.items()}
+        memory = fast.worker_memory(workers)
     finally:
         fast.close()
         if pinned is not None:
             os.sched_setaffinity(0, pinned)
+    t_fast = medians[workers]
     t_plain = _median_time(baseline, baseline_repeat) * scale
-    return {"description": what, "median_s": t_fast, "plain_median_s": t_plain, "speedup_vs_plain": t_plain / t_fast,
-            "points": meta["points"], "points_per_second": meta["points"] / t_fast,
-            "plain_points_per_second": meta["points"] / t_plain, "workers": os.cpu_count() or 1}
+    points = meta["points"]
+    out = {"description": what, "median_s": t_fast, "plain_median_s": t_plain, "speedup_vs_plain": t_plain / t_fast,
+           "points": points, "points_per_second": points / t_fast, "plain_points_per_second": points / t_plain,
+           "workers": workers, "worker_rss_mib": memory["rss"] / 2 ** 20,
+           "worker_peak_rss_mib": memory["peak_rss"] / 2 ** 20}
+    if workers > 1:
+        out.update(median_1_worker_s=medians[1], points_per_second_1_worker=points / medians[1],
+                   scaling=medians[1] / t_fast)
+    return out
 
 
 def render_bench(result: dict) -> str:
+    """The text table of :func:`run_bench`'s result: per case the median [ms], the plain way's
+    [ms] and the speedup; for studies also points/s, the scaling from 1 worker and the workers'
+    resident memory; then the stage breakdown and the peak memory of one full report."""
     lines = [f"flapdyn bench (median of {result['repeat']} runs; plain way median of {result['baseline_repeat']}; "
              f"{result['machine']['cores_used']})",
              f"  {'case':<28} {'median':>10} {'plain way':>11} {'speedup':>9}  what"]
@@ -372,6 +463,11 @@ def render_bench(result: dict) -> str:
         if "points_per_second" in c:
             lines.append(f"  {'':<28} {c['points_per_second']:>8.0f} points/s on {c['workers']} workers "
                          f"(plain way {c['plain_points_per_second']:.0f} points/s on one core)")
+            if "scaling" in c:
+                lines.append(f"  {'':<28} {c['points_per_second_1_worker']:>8.0f} points/s on 1 worker: scaling "
+                             f"1 -> {c['workers']} workers {c['scaling']:.2f}x")
+            lines.append(f"  {'':<28} worker resident memory {c['worker_rss_mib']:.0f} MiB "
+                         f"(peak {c['worker_peak_rss_mib']:.0f} MiB, RSS)")
     for name, why in result.get("skipped", {}).items():
         lines.append(f"  {name:<28} skipped: {why}")
     b = result.get("breakdown")

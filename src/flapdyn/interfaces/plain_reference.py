@@ -26,8 +26,31 @@ SPAN_ELEMENTS = 50   # blade elements per wing (seed 001 M&M uses 50)
 
 
 def section_loads(flyer: Flyer, chi, r, c, phi, dphi, eta, deta, mu1: float = 0.2, mu2: float = 0.2):
-    """X', Z', M' per unit span of one wing [N/m, N/m, N] at one section and one instant; mu1, mu2:
-    the viscous damping constants of the flyer's quasi-steady model."""
+    """X', Z', M' of one wing's blade element per unit span, at one section and one instant.
+
+    Parameters
+    ----------
+    flyer : Flyer
+        Its air density and lift factor, hinge and chord position.
+    chi : sequence of float
+        Body state (u, w, q, theta) [m/s, m/s, rad/s, rad].
+    r, c : float
+        Spanwise station [m] and chord there [m].
+    phi, dphi, eta, deta : float
+        Stroke angle [rad], its rate [rad/s], wing pitch [rad], its rate [rad/s].
+    mu1, mu2 : float, optional
+        Viscous damping constants of the quasi-steady model [1].
+
+    Returns
+    -------
+    tuple of float
+        X', Z' [N/m] and M' [N] in body axes.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978 (seed 000), eqs 2-7.
+    """
     rho, A = flyer.environment.air_density, flyer.lift_factor
     x_h, dx, x0 = flyer.body.hinge_offset, flyer.body.cp_offset, flyer.body.hinge_chord_fraction
     u, w, q = chi[0], chi[1], chi[2]
@@ -74,7 +97,22 @@ def _grids(flyer: Flyer, t, t_weights, r, r_weights):
 
 
 def mean_loads(flyer: Flyer, chi=(0.0, 0.0, 0.0, 0.0), t=None, t_weights=None, r=None, r_weights=None):
-    """Cycle-mean X, Z, M of both wings by explicit loops (uniform grids unless nodes are given)."""
+    """Cycle-mean loads of both wings by explicit loops over time steps and blade elements.
+
+    Parameters
+    ----------
+    flyer : Flyer
+    chi : sequence of float, optional
+        Body state (u, w, q, theta) [m/s, m/s, rad/s, rad] (default hover, 0).
+    t, t_weights, r, r_weights : array_like, optional
+        Time nodes [s] and span nodes [m] with their weights (default TIME_STEPS uniform midpoints
+        per cycle, SPAN_ELEMENTS blade elements).
+
+    Returns
+    -------
+    tuple of float
+        Mean X, Z [N] and M [N m].
+    """
     t, t_weights, r, r_weights, chords = _grids(flyer, t, t_weights, r, r_weights)
     mu = _damping_constants(flyer)
     total = [0.0, 0.0, 0.0]
@@ -90,7 +128,13 @@ def mean_loads(flyer: Flyer, chi=(0.0, 0.0, 0.0, 0.0), t=None, t_weights=None, r
 
 
 def trim_alpha(flyer: Flyer) -> Flyer:
-    """SFTC trim of alpha by brentq on the looped mean lift."""
+    """SFTC trim of the mean angle of attack by brentq on the looped mean lift.
+
+    Returns
+    -------
+    Flyer
+        The flyer with the alpha that balances mean lift and weight.
+    """
     from flapdyn.studies.trim import set_variable
 
     W = flyer.weight
@@ -99,8 +143,20 @@ def trim_alpha(flyer: Flyer) -> Flyer:
 
 
 def finite_difference_derivatives(flyer: Flyer, step: float = 1e-6) -> np.ndarray:
-    """Cycle-averaged [[Xu, Xw, Xq], [Zu, Zw, Zq], [Mu, Mw, Mq]] per unit mass / inertia by
-    central differences of the looped mean loads."""
+    """Cycle-averaged derivatives by central differences of the looped mean loads.
+
+    Parameters
+    ----------
+    flyer : Flyer
+    step : float, optional
+        Difference step in u [m/s], w [m/s] and q [rad/s].
+
+    Returns
+    -------
+    numpy.ndarray
+        [[Xu, Xw, Xq], [Zu, Zw, Zq], [Mu, Mw, Mq]] per unit mass / pitch inertia [1/s, 1/s, m/s;
+        ...; 1/(m s), 1/(m s), 1/s].
+    """
     scale = np.array([1 / flyer.body.mass, 1 / flyer.body.mass, 1 / flyer.body.pitch_inertia])
     out = np.zeros((3, 3))
     for j in range(3):
@@ -112,7 +168,13 @@ def finite_difference_derivatives(flyer: Flyer, step: float = 1e-6) -> np.ndarra
 
 
 def averaged_eigenvalues(flyer: Flyer) -> np.ndarray:
-    """The whole hover job the plain way: trim, derivatives, matrix, eigenvalues."""
+    """The whole averaged hover job the plain way: trim, derivatives, matrix, eigenvalues.
+
+    Returns
+    -------
+    numpy.ndarray
+        The four eigenvalues [1/s] of the cycle-averaged system at the trim state.
+    """
     trimmed = trim_alpha(flyer)
     A = np.zeros((4, 4))
     A[:3, :3] = finite_difference_derivatives(trimmed)
@@ -135,8 +197,23 @@ def _plain_jacobian(system, x, t, step=1e-6):
 
 
 def plain_lambda12(system, x, samples: int = 400):
-    """Lambda_1 + Lambda_2 at x on a uniform grid: F and dF/dx per time step in a loop, running
-    integrals by scipy's cumulative trapezoid."""
+    """Lambda_1 + Lambda_2 at x on a uniform grid.
+
+    F and dF/dx per time step in a loop, the running integrals by scipy's cumulative trapezoid.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    x : array_like
+        State (n,) at which to average.
+    samples : int, optional
+        Uniform time samples per period.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, n) Jacobian of the second-order averaged field [1/s].
+    """
     from scipy.integrate import cumulative_trapezoid
 
     T = system.period
@@ -150,7 +227,19 @@ def plain_lambda12(system, x, samples: int = 400):
 
 
 def plain_floquet_hover(system, rtol: float = 1e-9):
-    """Monodromy of the linear periodic system about hover: solve_ivp (RK45) on Phi' = A(t) Phi."""
+    """Monodromy of the linear periodic system about hover by solve_ivp (RK45) on Phi' = A(t) Phi.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    rtol : float, optional
+        solve_ivp's relative tolerance.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, n) monodromy matrix.
+    """
     from scipy.integrate import solve_ivp
 
     n = system.dimension
@@ -161,8 +250,23 @@ def plain_floquet_hover(system, rtol: float = 1e-9):
 
 
 def plain_periodic_orbit(system, rtol: float = 1e-10, fd_step: float = 1e-6):
-    """Periodic orbit by scipy fsolve on x -> flow_T(x) - x (solve_ivp flows), and its monodromy
-    by central differences of the flow."""
+    """Periodic orbit by scipy fsolve on x -> flow_T(x) - x, and its monodromy by central differences of the flow.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    rtol : float, optional
+        solve_ivp's relative tolerance.
+    fd_step : float, optional
+        Difference step of the monodromy (state units).
+
+    Returns
+    -------
+    x : numpy.ndarray
+        The orbit's state at t = 0.
+    M : numpy.ndarray
+        Its (n, n) monodromy matrix.
+    """
     from scipy.integrate import solve_ivp
     from scipy.optimize import fsolve
 
@@ -176,7 +280,14 @@ def plain_periodic_orbit(system, rtol: float = 1e-10, fd_step: float = 1e-6):
 
 
 def full_report(flyer: Flyer):
-    """Trim, derivatives, Lambda_1 + Lambda_2 and its Jacobian at hover, both Floquet analyses."""
+    """The full hover report the plain way: trim, derivatives, Lambda_1 + Lambda_2, both Floquet analyses.
+
+    Returns
+    -------
+    tuple
+        (Lambda_1 + Lambda_2 Jacobian at hover [1/s], Floquet multipliers about hover, the
+        orbit's state at t = 0, the orbit's Floquet multipliers).
+    """
     from flapdyn.systems.hover import hover_system
 
     trimmed = trim_alpha(flyer)
@@ -192,11 +303,26 @@ def full_report(flyer: Flyer):
 
 
 def model_report(model, aero: str = "linearized", trim: bool = True):
-    """The whole report for any load model (aero/loads.py) the plain way: the trim of the flyer
-    file's variables by scipy least_squares on cycle-mean loads sampled at TIME_STEPS uniform
-    midpoints (``trim=False``: the flyer as given, for a surrogate), the derivatives by central
-    differences of those means, then Lambda_2 and both Floquet analyses by SciPy loops as in
-    full_report."""
+    """The whole report for any load model (aero/loads.py) the plain way.
+
+    The trim of the flyer file's variables by scipy least_squares on cycle-mean loads sampled at
+    TIME_STEPS uniform midpoints, the derivatives by central differences of those means, then
+    Lambda_2 and both Floquet analyses by SciPy loops as in :func:`full_report`.
+
+    Parameters
+    ----------
+    model : LoadModel
+    aero : {'linearized', 'full'}, optional
+        The loads of the time-periodic system.
+    trim : bool, optional
+        False: the flyer as given (for a surrogate).
+
+    Returns
+    -------
+    tuple
+        (derivatives (3, 3), Lambda_1 + Lambda_2 Jacobian, multipliers about hover, orbit state,
+        orbit multipliers).
+    """
     from scipy.optimize import least_squares
 
     from flapdyn.studies.trim import BOUNDS, balance_residual, get_variable, set_variable
@@ -237,8 +363,23 @@ def model_report(model, aero: str = "linearized", trim: bool = True):
 
 
 def plain_rk4(system, x0, cycles: int, steps_per_period: int = 100):
-    """One run the plain way: the same RK4 steps, the right-hand side called at every stage (its
-    loads recomputed each time), one initial state at a time."""
+    """One run the plain way: the same RK4 steps, the right-hand side called at every stage.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    x0 : array_like
+        Initial state (n,), one run.
+    cycles : int
+        Periods to integrate.
+    steps_per_period : int, optional
+        RK4 steps per period.
+
+    Returns
+    -------
+    numpy.ndarray
+        (cycles * steps_per_period + 1, n) states at the step times.
+    """
     from flapdyn.analysis.fixed_step import step_bounds
 
     bounds = step_bounds(system, steps_per_period)
@@ -279,9 +420,31 @@ def _v_cross(a, b):
 
 
 def unsteady_section_loads_scalar(flyer: Flyer, chi, r, c, phi, dphi, ddphi, eta, deta, ddeta, cd_0, cd_90):
-    """X', Z', M' per unit span of one wing [N/m, N/m, N] at one section and one instant by the
-    seed-001 refined unsteady model (stroke, pitch angles [rad], rates [rad/s], accelerations
-    [rad/s^2]; drag coefficients C_D0 = cd_0, C_Dpi/2 = cd_90)."""
+    """X', Z', M' of one blade element by the seed-001 refined unsteady model, at one instant.
+
+    Parameters
+    ----------
+    flyer : Flyer
+    chi : sequence of float
+        Body state (u, w, q, theta) [m/s, m/s, rad/s, rad].
+    r, c : float
+        Spanwise station [m] and chord there [m].
+    phi, dphi, ddphi, eta, deta, ddeta : float
+        Stroke and pitch angles [rad], rates [rad/s], accelerations [rad/s^2].
+    cd_0, cd_90 : float
+        Drag coefficients C_D0 and C_D(pi/2) [1].
+
+    Returns
+    -------
+    tuple of float
+        X', Z' [N/m] and M' [N].
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502 (seed 001),
+       Materials and Methods.
+    """
     rho, cla = flyer.environment.air_density, flyer.wing.lift_slope
     x0, dx = flyer.body.hinge_chord_fraction, flyer.body.cp_offset
     delta = flyer.flight.stroke_plane_tilt
@@ -322,9 +485,21 @@ def unsteady_section_loads_scalar(flyer: Flyer, chi, r, c, phi, dphi, ddphi, eta
 
 def unsteady_mean_loads(flyer: Flyer, chi=(0.0, 0.0, 0.0, 0.0), t=None, t_weights=None, r=None, r_weights=None,
                         cd_0=None, cd_90=None):
-    """Cycle-mean X, Z, M of both wings by the refined unsteady model in explicit loops (uniform
-    grids unless nodes are given; drag coefficients from the flyer's [aero.unsteady] or the
-    defaults unless given)."""
+    """Cycle-mean loads of both wings by the refined unsteady model in explicit loops.
+
+    Parameters
+    ----------
+    flyer : Flyer
+    chi, t, t_weights, r, r_weights
+        As for :func:`mean_loads`.
+    cd_0, cd_90 : float, optional
+        Drag coefficients (default: the flyer's [aero.unsteady] or the model's defaults).
+
+    Returns
+    -------
+    tuple of float
+        Mean X, Z [N] and M [N m].
+    """
     if cd_0 is None or cd_90 is None:
         from flapdyn.aero.unsteady import UnsteadyModel
 
@@ -344,11 +519,28 @@ def unsteady_mean_loads(flyer: Flyer, chi=(0.0, 0.0, 0.0, 0.0), t=None, t_weight
 
 
 def surrogate_fit(flyer: Flyer, perturbations, samples: int = 200, harmonics: int = 10):
-    """The surrogate identification of seed 002 the plain way: each run's loads at ``samples``
-    uniform times by scalar loops over the blade elements (section_loads), the Fourier
-    coefficients by explicit sums (the discrete Fourier transform of uniform samples), and C, D
-    of each coefficient by the 2 x 2 normal equations of the runs along its axis. perturbations
-    (R, 3) [m/s, m/s, rad/s], the first the reference run; returns (equilibrium, C, D) as lists."""
+    """The seed-002 surrogate identification the plain way.
+
+    Each run's loads at ``samples`` uniform times by scalar loops over the blade elements
+    (:func:`section_loads`), the Fourier coefficients by explicit sums (the discrete Fourier
+    transform of uniform samples), and C, D of each coefficient by the 2 x 2 normal equations of
+    the runs along its axis.
+
+    Parameters
+    ----------
+    flyer : Flyer
+    perturbations : array_like
+        (R, 3) constant perturbations (u, w, q) [m/s, m/s, rad/s], the first the reference run.
+    samples : int, optional
+        Uniform time samples per cycle.
+    harmonics : int, optional
+        Fourier harmonics h.
+
+    Returns
+    -------
+    tuple of list
+        (equilibrium coefficients, linear terms C, quadratic terms D).
+    """
     t, _, r, r_weights, chords = _grids(flyer, None, None, None, None)
     t = [k * flyer.kinematics.period / samples for k in range(samples)]
     mu = _damping_constants(flyer)

@@ -191,7 +191,18 @@ def _values_array(name: str, values, flag: str | None):
 
 
 class Design:
-    """Common interface; see the module docstring."""
+    """The points of a study (base class of GridDesign, ZipDesign and RandomDesign).
+
+    A design holds value lists or distributions, never its points: ``len(design)`` points,
+    numbered 0 .. len - 1, whose values come when asked (``assignments``, ``chunk``, ``blocks``).
+
+    Attributes
+    ----------
+    kind : {'grid', 'zip', 'random'}
+        The design's kind (the store's ``design_kind`` attribute).
+    parameters : tuple of str
+        The swept flyer fields (dotted keys of the flyer files), in order.
+    """
 
     kind: str = ""
     parameters: tuple[str, ...] = ()
@@ -204,12 +215,27 @@ class Design:
         raise NotImplementedError
 
     def assignments(self, indices) -> dict[str, np.ndarray]:
-        """Parameter -> float array of the values at the given point indices (any order, repeats
-        allowed); a ``slice`` or ``range`` works too."""
+        """The parameter values at some points.
+
+        Parameters
+        ----------
+        indices : array_like of int, slice or range
+            Point indices (any order, repeats allowed).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Parameter -> float values (one per index), in the units of the flyer field.
+
+        Raises
+        ------
+        IndexError
+            If an index lies outside 0 .. len - 1.
+        """
         raise NotImplementedError
 
     def chunk(self, start: int, stop: int) -> dict[str, np.ndarray]:
-        """Assignments of the points start..stop-1."""
+        """``assignments`` of the points start .. stop - 1 (stop clipped to ``len``)."""
         return self.assignments(np.arange(start, min(stop, self.n_points)))
 
     def coords(self) -> dict[str, np.ndarray]:
@@ -230,9 +256,11 @@ class Design:
         return 0
 
     def to_dict(self) -> dict:
+        """A JSON-able description that ``design_from_dict`` turns back into the same design."""
         raise NotImplementedError
 
     def describe(self) -> str:
+        """One line for people: the kind, the parameters with their ranges, the number of points."""
         raise NotImplementedError
 
     def __eq__(self, other) -> bool:
@@ -263,8 +291,52 @@ class Design:
 
 
 class GridDesign(Design):
-    """The product of ``axes`` (parameter -> value list); point order C (first parameter slowest).
-    Values along an axis must be distinct (so that the results reshape to one axis per parameter)."""
+    """A full-factorial design: every combination of one value list per swept flyer field.
+
+    Points are numbered in C order (the first parameter varies slowest, as
+    ``itertools.product``), so a study's results reshape to one dimension per parameter
+    (``open_sweep`` does it).
+
+    Parameters
+    ----------
+    axes : dict
+        Flyer field (dotted key, e.g. ``"kinematics.frequency"``; ``flapdyn sweep --list-fields``)
+        -> its values: a sequence of finite floats in the field's units (SI; degrees for keys
+        ending in ``_deg``), or ``{"linspace": [start, stop, num]}``. The values of one axis must
+        be distinct.
+    flag : str, optional
+        The command-line option the axes came from, named in error messages.
+
+    Attributes
+    ----------
+    axes : dict
+        Parameter -> values (an array, or a ``Linspace`` for more than LAZY_VALUES values).
+    parameters : tuple of str
+        The swept fields, in the given order.
+    shape : tuple of int
+        Values per axis; ``len(design) == prod(shape)``.
+
+    Raises
+    ------
+    InputError
+        If a field is not a sweepable flyer field or is given twice, a value is not finite, an
+        axis repeats a value or is empty, or the grid has more than MAX_POINTS (10^9) points.
+
+    See Also
+    --------
+    ZipDesign : Value lists side by side.
+    RandomDesign : Monte-Carlo draws.
+    run_sweep : Run a study over a design.
+
+    Examples
+    --------
+    >>> from flapdyn import GridDesign
+    >>> d = GridDesign({"kinematics.frequency": [20.0, 25.0, 30.0], "body.hinge_chord_fraction": [0.2, 0.3]})
+    >>> len(d), d.shape
+    (6, (3, 2))
+    >>> d.chunk(0, 2)["body.hinge_chord_fraction"]
+    array([0.2, 0.3])
+    """
 
     kind = "grid"
 
@@ -301,7 +373,7 @@ class GridDesign(Design):
         return {name: _take(self.axes[name], s) for name, s in zip(self.parameters, subs)}
 
     def axis(self, name: str) -> np.ndarray:
-        """The values of one axis as an array (a Linspace built)."""
+        """The values of the axis of parameter ``name`` as a float array (a Linspace built)."""
         return np.asarray(self.axes[name], dtype=float)
 
     def memory_bytes(self) -> int:
@@ -319,7 +391,22 @@ class GridDesign(Design):
 
 
 class ZipDesign(Design):
-    """Equal-length value lists taken side by side: point i = the i-th value of each list."""
+    """Equal-length value lists taken side by side: point i has the i-th value of every list.
+
+    Parameters
+    ----------
+    values : dict
+        Flyer field -> values (a sequence of finite floats in the field's units, or
+        ``{"linspace": [start, stop, num]}``); every list of the same length.
+    flag : str, optional
+        The command-line option the lists came from, named in error messages.
+
+    Raises
+    ------
+    InputError
+        If a field is not sweepable or is given twice, a value is not finite, or the lists
+        differ in length.
+    """
 
     kind = "zip"
 
@@ -360,7 +447,20 @@ class ZipDesign(Design):
 
 
 class Uniform:
-    """Uniform on [low, high)."""
+    """The uniform distribution on [low, high), for RandomDesign.
+
+    Parameters
+    ----------
+    low, high : float
+        Bounds, in the units of the swept field; finite, low < high.
+    field : str, optional
+        The name errors give.
+
+    Raises
+    ------
+    InputError
+        If a bound is not finite or low >= high.
+    """
 
     name = "uniform"
 
@@ -380,7 +480,24 @@ class Uniform:
 
 
 class TruncatedNormal:
-    """Normal(mean, sd) truncated to [low, high] (scipy.stats.truncnorm, drawn by inverse CDF)."""
+    """The normal distribution N(mean, sd) truncated to [low, high], for RandomDesign.
+
+    Drawn by inverse CDF (``scipy.stats.truncnorm.ppf``) of the design's uniforms.
+
+    Parameters
+    ----------
+    mean, sd : float
+        Mean and standard deviation of the untruncated normal, in the units of the field; sd > 0.
+    low, high : float
+        Truncation bounds; low < high, not more than about 38 sd into the tail.
+    field : str, optional
+        The name errors give.
+
+    Raises
+    ------
+    InputError
+        If a value is not finite, sd <= 0, low >= high, or the bounds lie too far in the tail.
+    """
 
     name = "normal"
 
@@ -426,10 +543,31 @@ def distribution_from_dict(d: dict, field: str = "distribution"):
 
 
 class RandomDesign(Design):
-    """Monte-Carlo draws: ``distributions`` (parameter -> Uniform | TruncatedNormal), ``samples``
-    points, integer ``seed`` >= 0. Block b of ``block`` points is drawn from
-    ``SeedSequence(seed, spawn_key=(b,))``: one uniform per parameter and point (parameters in the
-    given order), mapped through the distribution's inverse CDF."""
+    """Monte-Carlo draws of the swept fields, reproducible whatever the chunking.
+
+    Block b of ``block`` points is drawn from ``numpy.random.SeedSequence(seed, spawn_key=(b,))``:
+    one uniform per parameter and point (parameters in the given order), mapped through the
+    distribution's inverse CDF. A point's value depends only on (seed, block, its index).
+
+    Parameters
+    ----------
+    distributions : dict
+        Flyer field -> Uniform or TruncatedNormal.
+    samples : int
+        Number of points, 1 .. MAX_POINTS.
+    seed : int, optional
+        Seed >= 0 (default 0).
+    block : int, optional
+        Points per draw block (default RANDOM_BLOCK = 4096; part of the design's identity).
+    flag : str, optional
+        The command-line option the distributions came from, named in error messages.
+
+    Raises
+    ------
+    InputError
+        If a field is not sweepable or is given twice, a distribution is of another type, or
+        samples, seed or block is out of range.
+    """
 
     kind = "random"
 
@@ -492,7 +630,13 @@ class RandomDesign(Design):
 
 
 def design_from_dict(d: dict) -> Design:
-    """The design that ``to_dict`` described."""
+    """The design that ``Design.to_dict`` described (as a sweep store keeps it).
+
+    Raises
+    ------
+    InputError
+        If the kind is unknown or the description is not valid.
+    """
     if not isinstance(d, dict) or d.get("kind") not in KINDS:
         raise InputError("design", d.get("kind") if isinstance(d, dict) else d, f"allowed kinds: {', '.join(KINDS)}")
     if d["kind"] == "grid":

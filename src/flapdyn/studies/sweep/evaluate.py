@@ -25,14 +25,34 @@ FAILURES = NUMERICAL_FAILURES
 
 
 def evaluate_points(template, assignments: dict, options: SweepOptions) -> dict[str, np.ndarray]:
-    """Outputs (studies.sweep.outputs.OUTPUTS) for the points given by ``assignments`` (parameter
-    -> values (P,)) of ``template`` (points.FlyerTemplate), evaluated as one batch."""
+    """Evaluate a batch of study points (the chunk function of :func:`run_sweep`).
+
+    Parameters
+    ----------
+    template : FlyerTemplate
+        The base flyer.
+    assignments : dict
+        Swept flyer field -> values (P,) in the field's units; empty for the base flyer itself
+        (one point).
+    options : SweepOptions
+        Trim and level of the study.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The outputs (studies.sweep.outputs.OUTPUTS, those of ``options.level``), each with a
+        leading axis of P points. A point that fails has status 1 (trim failed), 2 (invalid
+        input) or 3 (numerical failure), a reason and NaN; it never raises.
+    """
     n = len(next(iter(assignments.values()))) if assignments else 1
     out = empty_outputs(n, options)
     models = {}
-    for i in range(n):
+    flyers = template.flyers(assignments) if assignments else [template.base]
+    for i, flyer in enumerate(flyers):
         try:
-            models[i] = load_model(template.flyer({k: v[i] for k, v in assignments.items()}))
+            if isinstance(flyer, InputError):
+                raise flyer
+            models[i] = load_model(flyer)
         except InputError as exc:
             out["status"][i], out["reason"][i] = 2, str(exc)[:200]
     idx = list(models)

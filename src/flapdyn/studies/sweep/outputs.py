@@ -28,11 +28,30 @@ TRAILING_COORDS = {"derivative": list(DERIVATIVE_NAMES), "mode": list(MODE), "st
 
 @dataclass(frozen=True)
 class SweepOptions:
-    """trim: 'sftc' | 'aftc' | 'none' (None: the flyer file's); trim_for: the trim variable(s);
-    level: 'averaged' (trim, derivatives, Lambda_1) or 'full' (everything); floquet_steps: RK4
-    steps per period the Floquet analyses start from (they double until converged); aero: the
-    loads of the time-periodic system, 'linearized' at the trim state or 'full' (the load model
-    itself is the flyer's: [aero] model, set per study with --loads or --set aero.model=...)."""
+    """What a parameter study computes at each point.
+
+    Parameters
+    ----------
+    trim : {'sftc', 'aftc', 'none'}, optional
+        The trim at every point (None: the flyer file's).
+    trim_for : tuple of str or str, optional
+        The trim variable(s), e.g. ('alpha',) (a comma-separated string is split; None: the
+        flyer file's).
+    level : {'full', 'averaged'}, optional
+        'averaged': trim, cycle-averaged derivatives and the direct-averaging (Lambda_1)
+        eigenvalues; 'full' (default): also second-order averaging, Floquet about hover and of
+        the true periodic orbit, and the verdict.
+    floquet_steps : int, optional
+        RK4 steps per period the Floquet analyses start from (they double until converged).
+    aero : {'linearized', 'full'}, optional
+        The loads of the time-periodic system: linearized at the trim state (default) or the
+        full nonlinear loads. The load model itself is the flyer's ([aero] model).
+
+    Raises
+    ------
+    InputError
+        If level, aero or floquet_steps is not allowed.
+    """
 
     trim: str | None = None
     trim_for: tuple[str, ...] | None = None
@@ -104,11 +123,14 @@ OUTPUTS: dict[str, OutputVariable] = {
 
 
 def output_variables(options: SweepOptions) -> dict[str, OutputVariable]:
+    """The outputs a study with ``options`` records: name -> OutputVariable (dims, dtype, units,
+    long name); the full-only ones only at level 'full'."""
     return {k: v for k, v in OUTPUTS.items() if options.level == "full" or not v.full_only}
 
 
 def empty_outputs(n: int, options: SweepOptions) -> dict[str, np.ndarray]:
-    """Outputs for n points, all failed (NaN, status 3) until filled."""
+    """Outputs of ``n`` points (name -> array with a leading point axis), all failed (NaN,
+    integers -1, status 3, empty reason) until filled."""
     out = {}
     for name, var in output_variables(options).items():
         shape = (n,) + tuple(len(TRAILING_COORDS[d]) for d in var.dims)
@@ -123,7 +145,8 @@ def empty_outputs(n: int, options: SweepOptions) -> dict[str, np.ndarray]:
 
 
 def trim_outputs(tr) -> dict:
-    """The trim part of a point's outputs from a TrimResult."""
+    """The trim part of one point's outputs (alpha_m [deg], amplitude [deg], offset [deg],
+    frequency [Hz], lift / weight, success) from its TrimResult."""
     from flapdyn.studies.report import mean_angle_of_attack
 
     k = tr.flyer.kinematics
@@ -133,7 +156,8 @@ def trim_outputs(tr) -> dict:
 
 
 def stability_outputs(batch: StabilityBatch) -> dict[str, np.ndarray]:
-    """The stability part of the outputs of a batch of points (B leading)."""
+    """The stability part of the outputs of a batch of points (arrays with B leading) from
+    studies.stability.evaluate_stability's StabilityBatch."""
     direct = batch.column(METHOD_KEYS["direct"])
     out = {"derivatives": np.array([list(d.dimensional().values()) for d in batch.derivatives]),
            "derivatives_nd": np.array([list(d.nondimensional().values()) for d in batch.derivatives]),

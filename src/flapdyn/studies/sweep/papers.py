@@ -33,27 +33,72 @@ STUDIES = ("fig3", "fig4", "scaling")
 
 def seed000_study(alpha_deg=SEED000_ALPHA_DEG, frequencies=SEED000_FREQUENCIES_HZ, hinges=SEED000_HINGES,
                   level: str = "averaged", loads: str | None = None):
-    """(template, design, options) of the seed 000 Figs 3-4 sweep (``loads``: another load model
-    than the file's quasi-steady one)."""
+    """The seed 000 Figs 3-4 sweep: the hawkmoth over alpha_m, frequency and hinge position.
+
+    Parameters
+    ----------
+    alpha_deg, frequencies, hinges : sequence of float, optional
+        Mean angles of attack [deg], flapping frequencies [Hz] and hinge positions [fraction of
+        the chord] of the grid (default: the figures').
+    level : {'averaged', 'full'}, optional
+        The study's level (default 'averaged', as the figures).
+    loads : str, optional
+        A load model other than the file's quasi-steady one.
+
+    Returns
+    -------
+    tuple
+        (FlyerTemplate, GridDesign, SweepOptions): triangular stroke, SFTC with the amplitude
+        re-trimmed at every point.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Hajj, M. R. & Nayfeh, A. H. (2014). Longitudinal flight dynamics of
+       hovering MAVs/insects. J. Guid. Control Dyn. 37(3), 970-978, doi:10.2514/1.62323
+       (seed 000), Figs 3-4.
+    """
     template = FlyerTemplate("hawkmoth", {"kinematics.stroke.waveform": "triangular", **_loads(loads)})
     design = GridDesign({HINGE: list(hinges), FREQUENCY: list(frequencies), ALPHA: list(alpha_deg)})
     return template, design, SweepOptions(trim="sftc", trim_for=("amplitude",), level=level)
 
 
 def run_seed000(out_dir, *, scheduler=None, workers=None, progress: bool = True, loads: str | None = None, **grid):
-    """Run (or resume) the seed 000 sweep into OUT/seed000_hawkmoth.zarr (seed000_hawkmoth_LOADS.zarr for
-    another load model); returns (Dataset, summary)."""
+    """Run (or resume) the seed 000 sweep (:func:`seed000_study`) on dask.
+
+    Parameters
+    ----------
+    out_dir : str or path-like
+        Folder of the store ``seed000_hawkmoth.zarr`` (``seed000_hawkmoth_LOADS.zarr`` for
+        another load model).
+    scheduler, workers, progress
+        As for :func:`run_sweep`.
+    loads : str, optional
+        Another load model.
+    **grid
+        ``alpha_deg``, ``frequencies``, ``hinges`` of :func:`seed000_study`.
+
+    Returns
+    -------
+    tuple
+        (xarray.Dataset loaded in memory, SweepSummary).
+    """
     from flapdyn.studies.sweep.runner import open_sweep, run_sweep
 
     template, design, options = seed000_study(loads=loads, **grid)
     store = Path(out_dir) / (f"seed000_hawkmoth_{loads}.zarr" if loads else "seed000_hawkmoth.zarr")
-    summary = run_sweep(template, design, options, store, chunk_size=64, scheduler=scheduler, workers=workers,
+    summary = run_sweep(template, design, options, store, scheduler=scheduler, workers=workers,
                         progress=progress)
     return open_sweep(store).load(), summary
 
 
 def scaling_study(flyers=SCALING_FLYERS, loads: str | None = None):
-    """(templates, options) of the seed 001 Fig. 8 study: every flyer at its own data."""
+    """The seed 001 Fig. 8 study (:func:`run_scaling`) without running it.
+
+    Returns
+    -------
+    tuple
+        (list of FlyerTemplate, one per flyer, SweepOptions: SFTC of alpha, level 'full').
+    """
     templates = [FlyerTemplate(name, {"kinematics.stroke.waveform": "triangular", **_loads(loads)}) for name in flyers]
     return templates, SweepOptions(trim="sftc", trim_for=("alpha",), level="full")
 
@@ -63,8 +108,45 @@ def _loads(name: str | None) -> dict:
 
 
 def run_scaling(flyers=SCALING_FLYERS, loads: str | None = None):
-    """The Fig. 8 data as a Dataset along ``flyer`` (eight one-point evaluations, in process:
-    too small a job for a cluster); rates normalized by the frequency as in the figure."""
+    """The data of seed 001 Fig. 8: stability across species against the flapping frequency.
+
+    Every flyer is evaluated at its own data (triangular stroke, SFTC trim of the angle of
+    attack, the full level: direct and second-order averaging, Floquet of the true orbit), one
+    point each, in this process (too small a job for a cluster).
+
+    Parameters
+    ----------
+    flyers : sequence of str, optional
+        Shipped flyer names or flyer files (default SCALING_FLYERS: the species of the figure).
+    loads : str, optional
+        A load model other than the files' own (e.g. 'unsteady').
+
+    Returns
+    -------
+    xarray.Dataset
+        Along ``flyer``: every sweep output (units and long names as in docs/sweeps.md), plus
+        ``leading_direct_over_f``, ``leading_second_over_f`` and ``leading_floquet_orbit_over_f``
+        (the largest real part [1/s] divided by the frequency [Hz], as the figure plots it) and
+        ``species`` (each file's description); CF-1.10 attributes, the load model in the attrs.
+        A flyer that fails has status > 0 and NaN.
+
+    Raises
+    ------
+    InputError
+        If a flyer file or the load model cannot be read.
+
+    References
+    ----------
+    .. [1] Taha, H. E., Kiani, M., Hedrick, T. L. & Greeter, J. S. M. (2020). Vibrational control:
+       a hidden stabilization mechanism in insect flight. Sci. Robot. 5, eabb1502 (seed 001),
+       Fig. 8.
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> ds = flapdyn.run_scaling(["hawkmoth", "bumblebee"])     # doctest: +SKIP
+    >>> ds["leading_direct_over_f"].values                      # doctest: +SKIP
+    """
     import xarray as xr
 
     import flapdyn
@@ -100,8 +182,19 @@ def run_scaling(flyers=SCALING_FLYERS, loads: str | None = None):
 
 
 def seed000_summary(ds) -> dict:
-    """The conclusions of seed 000 Secs IV-V as numbers from the study: M_u sign by hinge, the
-    stable alpha_m range per hinge and frequency (direct averaging)."""
+    """The conclusions of seed 000 Secs IV-V as numbers from the study.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The seed 000 sweep (:func:`run_seed000`).
+
+    Returns
+    -------
+    dict
+        ``"hinge H, f F Hz"`` -> {"stable_alpha_deg": [min, max] of the alpha_m [deg] that
+        direct averaging finds stable (None if none), "Mu_sign": the sign of the median M_u}.
+    """
     out = {}
     stable = ds["stable_direct"] == 1
     for h in ds[HINGE].values:

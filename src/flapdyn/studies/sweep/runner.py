@@ -1,14 +1,15 @@
 """Run a parameter study on dask.distributed and keep its results in a Zarr store.
 
 ``run_sweep(template, design, options, store)`` splits the design's points into chunks of
-``chunk_size``; each dask task evaluates one chunk with one call of ``evaluate_points`` (array code
-over the chunk, not one task per point). Results come back to the client, which writes them into
-the store (so a remote cluster needs no shared file system) and marks the chunk as done in the
-``chunk_done`` variable. The store is created up front with every variable, so it opens at any
-time with ``xarray.open_zarr`` (unfinished points have status -1 and NaN), and an interrupted
-study (Ctrl-C, a killed process) resumes where it stopped: the same call again recomputes only
-the chunks not marked done, after checking that the stored flyer, options and design are the
-same (else an InputError says to pass ``overwrite``).
+``chunk_size`` (default DEFAULT_CHUNK of the level, fewer where a study is small); each dask task
+evaluates one chunk with one call of ``evaluate_points`` (array code over the chunk, not one task
+per point). Results come back to the client, which writes them into the store (so a remote cluster
+needs no shared file system) and marks the chunk as done in the ``chunk_done`` variable. The store
+is created up front with every variable, so it opens at any time with ``xarray.open_zarr``
+(unfinished points have status -1 and NaN), and an interrupted study (Ctrl-C, a killed process)
+resumes where it stopped: the same call again recomputes only the chunks not marked done, after
+checking that the stored flyer, options and design are the same (else an InputError says to pass
+``overwrite``).
 
 Execution: a ``LocalCluster`` of worker processes with one thread each (``workers`` of them,
 default: the CPUs this process may use), or an existing cluster (``scheduler``: an address such
@@ -63,6 +64,12 @@ from flapdyn.studies.sweep.design import Design, design_from_dict
 from flapdyn.studies.sweep.points import check_model_fields
 
 STORE_FORMAT = 1
+# points per task when run_sweep is not given chunk_size: the fastest measured per level on the
+# 2-core machine (docs/sweeps.md). An averaged point is cheap, so its chunks are large (the batch's
+# per-call costs and the client's 10-14 ms per task shared by more points; 512 to 1024 are equally
+# fast); a full point's batched Floquet analyses are about equally fast per point from 32 to 128
+# points and slower beyond (their arrays leave the cache).
+DEFAULT_CHUNK = {"averaged": 512, "full": 64}
 STORE_CHUNK_POINTS = 4096       # target points per Zarr chunk along `point`
 FLUSH_S = 10.0                  # longest a finished task waits in the client's buffer
 CONNECT_TIMEOUT_S = 15         # to reach an existing scheduler
@@ -78,7 +85,35 @@ METHOD_LABELS = {"direct": "direct averaging", "second": "second-order averaging
 
 @dataclass
 class SweepSummary:
-    """What a run did and what the store holds now (counts over the whole store)."""
+    """What a :func:`run_sweep` call did, and what its store holds now.
+
+    Counts are over the whole store (a resume counts the points of earlier runs too); timings
+    and ``computed`` are this call's.
+
+    Attributes
+    ----------
+    store, flyer, design, level : str
+        The store's path, the flyer's name, the design's one-line description, the level.
+    points, done, computed, ok : int
+        Points of the design, with a result (any status), evaluated by this call, with status 0.
+    failed : dict
+        Status meaning ('trim failed', 'invalid input', 'numerical failure') -> count.
+    chunk_size, chunks, chunks_computed, workers : int
+        Points per task, tasks in all, tasks run by this call, workers used.
+    elapsed_s, startup_s, compute_s : float
+        Seconds: the whole call; cluster start or connection and worker warm-up; first task
+        submitted to last result written.
+    points_per_second : float
+        ``computed / compute_s``.
+    stable_fraction : dict
+        Method -> fraction of the ok points it finds stable.
+    failure_examples : list of dict
+        Up to three failed points with their status, reason and parameter values.
+    resumed : bool
+        Whether the call continued an existing store.
+    notes : list of str
+        What the call noticed (a repaired store, another chunk size kept, worker versions, ...).
+    """
 
     store: str
     flyer: str
@@ -395,7 +430,8 @@ class _Prepared:
     created: bool             # the store was made by this call (removed again if no point gets computed)
 
 
-def _prepare_store(path: Path, template, design, options, chunk_size, resume, overwrite, took_over) -> _Prepared:
+def _prepare_store(path: Path, template, design, options, chunk_size, resume, overwrite, took_over,
+                   asked: bool = True) -> _Prepared:
     """Create or check the store (the caller holds its lock)."""
     notes = []
     entries = cf.store_entries(path)
@@ -415,7 +451,7 @@ def _prepare_store(path: Path, template, design, options, chunk_size, resume, ov
         attrs = _read_attrs(path)
         _check_same_study(path, attrs, template, design, options)
         stored = int(attrs["chunk_size"])
-        if stored != chunk_size:
+        if stored != chunk_size and asked:
             notes.append(f"resumed with the store's chunk size {stored} (asked {chunk_size})")
         return _Prepared(True, stored, notes, False)
     try:
@@ -668,9 +704,26 @@ def _connect(source, name, workers):
 
 
 def connect_client(scheduler=None, workers: int | None = None):
-    """(client, close): a dask client as sweeps make it (the scheduler address checked the same
-    from ``scheduler`` and DASK_SCHEDULER_ADDRESS, else a LocalCluster of ``workers``), and the
-    function that closes what was opened (for other farms of tasks, e.g. surrogate runs)."""
+    """A dask client made as sweeps make it, for other farms of tasks (e.g. surrogate runs).
+
+    Parameters
+    ----------
+    scheduler : str or distributed.Client, optional
+        As for :func:`run_sweep` (default: DASK_SCHEDULER_ADDRESS, else a LocalCluster).
+    workers : int, optional
+        Workers of the LocalCluster (default: one per usable CPU), or to wait for.
+
+    Returns
+    -------
+    client : distributed.Client
+    close : callable
+        Closes what this call opened (nothing for a client passed in).
+
+    Raises
+    ------
+    InputError
+        If the address is malformed, cannot be reached, or too few workers join in time.
+    """
     source, name = _scheduler_source(scheduler)
     client, cluster, owns, _ = _connect(source, name, workers)
     return client, ((lambda: _close(client, cluster)) if owns else (lambda: None))
@@ -685,10 +738,23 @@ WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHO
 
 
 def start_local_cluster(n_workers: int | None = None, **kwargs):
-    """A dask LocalCluster for sweeps: ``n_workers`` processes (default: one per usable CPU), one
-    thread each, no fixed dashboard port, quiet logs, and worker malloc settings that do not slow
-    NumPy down (WORKER_MALLOC), SIGINT ignored in the workers (Ctrl-C goes to this process, which
-    closes the cluster). ``kwargs`` go to LocalCluster. Close it when done."""
+    """A dask LocalCluster set up for sweeps; close it when done.
+
+    ``n_workers`` processes with one thread each, no fixed dashboard port, quiet logs, worker
+    malloc settings that do not slow NumPy down (WORKER_MALLOC), and SIGINT ignored in the
+    workers (Ctrl-C goes to this process, which closes the cluster).
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes (default: one per usable CPU).
+    **kwargs
+        Passed to ``distributed.LocalCluster``.
+
+    Returns
+    -------
+    distributed.LocalCluster
+    """
     import logging
     import signal
     import threading
@@ -760,35 +826,110 @@ def _n_workers(client) -> int:
 
 # --------------------------------------------------------------------------- run
 
-def run_sweep(template, design: Design, options, store, *, chunk_size: int = 256, scheduler=None,
+def run_sweep(template, design: Design, options, store, *, chunk_size: int | None = None, scheduler=None,
               workers: int | None = None, progress: bool = True, resume: bool = True, overwrite: bool = False,
               evaluate=None, callback=None, retry_failed: bool = True, flush_s: float = FLUSH_S,
               send: str = "scatter", netcdf=None) -> SweepSummary:
-    """Evaluate ``design`` for ``template`` (points.FlyerTemplate) with ``options``
-    (outputs.SweepOptions) on dask.distributed and write the results to the Zarr folder
-    ``store``; returns a SweepSummary.
+    """Run (or resume) a parameter study on dask.distributed into a Zarr store.
 
-    chunk_size: points per task. scheduler: address of an existing dask scheduler or a
-    distributed.Client (default: DASK_SCHEDULER_ADDRESS, else a LocalCluster of ``workers``
-    processes, default one per usable CPU). resume: continue a store of the same study (else an
-    existing store is an error unless ``overwrite``). evaluate: the chunk function (default
-    evaluate.evaluate_points; same signature; picklable). callback(task, summary_so_far): called on
-    the client after each finished task (raising KeyboardInterrupt there interrupts the sweep like
-    Ctrl-C). retry_failed: a resume also recomputes chunks whose task failed (chunk_done = 2).
-    send: 'scatter' the template to the workers once, or 'closure' (pickled with every task).
-    netcdf: a NetCDF file the caller will export the study to: its memory and disk are checked
-    up front with the store's.
+    The design's points are split into tasks of ``chunk_size`` points; each task evaluates its
+    points as one batch (``evaluate_points``: trim, cycle-averaged derivatives, the averaged
+    eigenvalues and, at level 'full', second-order averaging and both Floquet analyses). The
+    client submits a bounded window of tasks (4 per worker), writes each result into the store
+    as it arrives and marks its chunk done, so memory stays bounded for any number of points and
+    an interrupted study resumes where it stopped.
 
-    Before anything is written: the scheduler address is checked, and a study whose store would
-    not fit the free disk, or whose client would not fit the memory, is refused
-    (store.estimate_sweep). One process writes a store at a time (store.StoreLock). A resume
-    first checks every chunk marked done (store.inspect_store) and recomputes the damaged ones.
-    A new store is removed again if the run stops before any point is written (the cluster or
-    its workers failed, Ctrl-C)."""
+    Parameters
+    ----------
+    template : FlyerTemplate
+        The base flyer (file plus fixed overrides) that every point starts from.
+    design : GridDesign, ZipDesign or RandomDesign
+        The points: values of the swept flyer fields.
+    options : SweepOptions
+        Trim method and variable, level ('averaged' or 'full'), Floquet steps, aero form.
+    store : str or path-like
+        The Zarr folder of the results (created; or resumed, see ``resume``).
+    chunk_size : int, optional
+        Points per task. Default: ``DEFAULT_CHUNK[options.level]`` (512 averaged, 64 full), made
+        smaller where the study would give fewer than 4 tasks per worker
+        (:func:`default_chunk_size`). A resume keeps the store's.
+    scheduler : str or distributed.Client, optional
+        An existing cluster: its address (``tcp://host:8786``) or a client. Default: the
+        environment variable DASK_SCHEDULER_ADDRESS, else a LocalCluster started (and closed
+        again) by this call.
+    workers : int, optional
+        Worker processes of the LocalCluster (one thread each; default: one per usable CPU);
+        with ``scheduler``: how many workers to wait for.
+    progress : bool, optional
+        Show a progress bar on stderr (default True).
+    resume : bool, optional
+        Continue an existing store of the same study (default True); else an existing store is
+        an error unless ``overwrite``.
+    overwrite : bool, optional
+        Replace an existing store (default False).
+    evaluate : callable, optional
+        The chunk function ``evaluate(template, assignments, options) -> dict of arrays``
+        (default ``evaluate_points``; must be picklable).
+    callback : callable, optional
+        ``callback(task, summary_so_far)`` on the client after each finished task; raising
+        KeyboardInterrupt there interrupts the sweep like Ctrl-C.
+    retry_failed : bool, optional
+        A resume also recomputes tasks that failed (``chunk_done`` = 2; default True).
+    flush_s : float, optional
+        Longest time [s] a finished task waits in the client's buffer before it is written.
+    send : {'scatter', 'closure'}, optional
+        Send the template to every worker once ('scatter', default) or pickle it with each task.
+    netcdf : str or path-like, optional
+        A NetCDF file the caller will export the study to: its memory and disk are checked up
+        front with the store's.
+
+    Returns
+    -------
+    SweepSummary
+        Counts over the whole store (points done, ok, failed by reason, stable fractions),
+        timings (``startup_s``, ``compute_s`` [s]) and ``points_per_second`` of this run.
+
+    Raises
+    ------
+    InputError
+        If an argument is invalid (chunk_size or workers < 1, a malformed scheduler address, a
+        load-model parameter of another model), the store exists and holds another study (or
+        ``resume`` is False), the store is locked by another process, the study does not fit the
+        free disk or memory (store.estimate_sweep), or the cluster cannot be reached or its
+        workers cannot import flapdyn. A bad point never raises: it gets a status (1 trim failed,
+        2 invalid input, 3 numerical failure) and a reason.
+    KeyboardInterrupt
+        On Ctrl-C (or from ``callback``), after writing the finished tasks; the same call again
+        resumes.
+
+    See Also
+    --------
+    open_sweep : The store as an xarray Dataset.
+    to_netcdf : Export a study to NetCDF.
+
+    Notes
+    -----
+    Before anything is written the scheduler address is checked and the store's size estimated;
+    one process writes a store at a time (a lock file). A resume first checks every chunk marked
+    done and recomputes the damaged ones. A new store is removed again if the run stops before
+    any point is written. The store's variables carry CF-1.10 attributes; docs/sweeps.md
+    describes the outputs.
+
+    Examples
+    --------
+    >>> import flapdyn
+    >>> from flapdyn.studies.sweep import FlyerTemplate, SweepOptions
+    >>> design = flapdyn.GridDesign({"kinematics.frequency": [20.0, 25.0, 30.0]})
+    >>> summary = flapdyn.run_sweep(FlyerTemplate("hawkmoth"), design, SweepOptions(level="averaged"),
+    ...                             "study.zarr", workers=2)          # doctest: +SKIP
+    >>> ds = flapdyn.open_sweep("study.zarr")                         # doctest: +SKIP
+    """
     from flapdyn.studies.sweep.evaluate import evaluate_points
 
     t_start = time.perf_counter()
-    chunk_size = _positive_int("chunk_size", chunk_size)
+    asked = chunk_size is not None
+    if asked:
+        chunk_size = _positive_int("chunk_size", chunk_size)
     if workers is not None:
         workers = _positive_int("workers", workers)
     if not isinstance(design, Design):
@@ -797,11 +938,13 @@ def run_sweep(template, design: Design, options, store, *, chunk_size: int = 256
     check_model_fields(template, design.parameters)
     path = Path(store)
     source, source_name = _scheduler_source(scheduler)
+    if not asked:
+        chunk_size = default_chunk_size(options.level, len(design), workers if source else workers or _usable_cpus())
     _check_target(path)
     _check_size(path, design, options, chunk_size, workers, netcdf)
     lock = cf.StoreLock(path)
     with lock:
-        prep = _prepare_store(path, template, design, options, chunk_size, resume, overwrite, bool(lock.notes))
+        prep = _prepare_store(path, template, design, options, chunk_size, resume, overwrite, bool(lock.notes), asked)
         notes = list(lock.notes) + prep.notes
         try:
             return _run_locked(path, template, design, options, prep, notes, source, source_name, workers,
@@ -810,6 +953,30 @@ def run_sweep(template, design: Design, options, store, *, chunk_size: int = 256
             if prep.created and not _any_done(path):       # nothing computed: leave no half-made store
                 _discard_store(path)
             raise
+
+
+def default_chunk_size(level: str, n_points: int, workers: int | None = None) -> int:
+    """Points per task when run_sweep is not given ``chunk_size``.
+
+    Parameters
+    ----------
+    level : {'averaged', 'full'}
+        The study's level (SweepOptions.level).
+    n_points : int
+        Points of the design.
+    workers : int, optional
+        Workers expected (None: unknown, e.g. a remote cluster).
+
+    Returns
+    -------
+    int
+        DEFAULT_CHUNK[level], made smaller where the study would give fewer than 4 tasks per
+        worker (so that the workers finish together).
+    """
+    base = DEFAULT_CHUNK.get(level, 256)
+    if not workers:
+        return base
+    return max(1, min(base, -(-n_points // (4 * workers))))
 
 
 def _any_done(path: Path) -> bool:
@@ -1133,14 +1300,39 @@ def _check_store(path: Path, attrs: dict, design: Design, full: bool) -> None:
 
 
 def open_sweep(store, *, verify: str = "quick"):
-    """The study in ``store`` as an xarray Dataset (lazy, dask-backed): every output with its
-    units and long name; a grid unstacked to one dimension per swept parameter (in the design's
-    order), zipped and random designs along ``point`` with the parameters as coordinates; attrs
-    flyer, options, design (JSON), flapdyn_version, points_done and complete.
+    """Open a sweep store as an xarray Dataset (lazy, dask-backed).
 
-    verify: 'quick' (default) checks that every variable is there and that the chunks of the
-    points marked done have their files, not empty; 'full' also decodes every such chunk; 'none'
-    checks nothing. A damaged store is one InputError naming the damaged variables and chunks."""
+    Parameters
+    ----------
+    store : str or path-like
+        The Zarr folder written by :func:`run_sweep` (complete or not).
+    verify : {'quick', 'full', 'none'}, optional
+        'quick' (default) checks that every variable is there and that the chunks of the points
+        marked done have their files; 'full' also decodes every such chunk; 'none' checks
+        nothing.
+
+    Returns
+    -------
+    xarray.Dataset
+        Every output with its units and long name (CF-1.10 attributes). A grid is unstacked to
+        one dimension per swept parameter (in the design's order, coordinates = the axis
+        values); zipped and random designs lie along ``point`` with the parameters as
+        coordinates. Points not computed yet have status -1 and NaN. Attributes include
+        ``flyer``, ``options`` and ``design`` (JSON), ``flapdyn_version``, ``points_done`` and
+        ``complete``.
+
+    Raises
+    ------
+    InputError
+        If ``store`` is not a flapdyn sweep store, ``verify`` is not one of the choices, or the
+        store is damaged (one message naming the damaged variables and chunks; running the same
+        sweep again repairs it).
+
+    See Also
+    --------
+    run_sweep : Run or resume the study.
+    to_netcdf : Export it to NetCDF.
+    """
     import warnings
 
     import numpy as np
@@ -1182,10 +1374,27 @@ def open_sweep(store, *, verify: str = "quick"):
 
 
 def to_netcdf(store_or_dataset, path) -> str:
-    """Write a study (a store path or the Dataset of ``open_sweep``) to NetCDF with xarray's scipy
-    engine (NetCDF3: strings become character arrays, 64-bit integers 32-bit); returns the path.
-    A store is checked whole first (open_sweep verify='full'): a damaged one is an InputError
-    naming its damaged chunks, never a NetCDF file with silent NaN."""
+    """Write a study to NetCDF (xarray's scipy engine, NetCDF3).
+
+    Strings become character arrays and 64-bit integers 32-bit (NetCDF3 has neither).
+
+    Parameters
+    ----------
+    store_or_dataset : str, path-like or xarray.Dataset
+        A sweep store (checked whole first, ``open_sweep(verify='full')``) or its Dataset.
+    path : str or path-like
+        The NetCDF file to write.
+
+    Returns
+    -------
+    str
+        The path written.
+
+    Raises
+    ------
+    InputError
+        If the store is damaged or cannot be read whole (never a file with silent NaN).
+    """
     import warnings
 
     import numpy as np

@@ -120,6 +120,7 @@ def variable_attrs(name: str, var=None, *, units: str | None = None, long_name: 
 
 
 def coordinate_attrs(name: str) -> dict:
+    """CF attributes (units, long_name) of a trailing coordinate (derivative, mode, state, point)."""
     units, long_name = COORDINATES[name]
     return {"units": units, "long_name": long_name}
 
@@ -211,8 +212,28 @@ def describe_holder(holder: dict) -> str:
 
 
 class StoreLock:
-    """An exclusive lock on a store folder (``with StoreLock(path) as lock``); ``notes`` says
-    whether a stale lock was taken over; ``created_folder`` whether the folder was made here."""
+    """An exclusive lock on a store folder: one process writes a store at a time.
+
+    Use as ``with StoreLock(path) as lock``. The lock is a file in the folder naming this
+    process; a stale one (of a dead process on this host) is taken over.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The store folder (created if missing).
+
+    Attributes
+    ----------
+    notes : list of str
+        Says whether a stale lock was taken over.
+    created_folder : bool
+        Whether the folder was made by this lock.
+
+    Raises
+    ------
+    InputError
+        On entering, if the folder cannot be created or another live process holds the lock.
+    """
 
     def __init__(self, path):
         self.path = Path(path)
@@ -457,8 +478,33 @@ class SizeEstimate:
 
 def estimate_sweep(design, options, store, *, chunk_size: int = 256, workers: int | None = None,
                    remaining: int | None = None, netcdf=None, store_chunk: int | None = None) -> SizeEstimate:
-    """The SizeEstimate of running ``design`` at ``options`` into ``store`` (``remaining``: points
-    still to compute, default all; ``netcdf``: a planned export). Nothing is built or written."""
+    """Estimate what running ``design`` into ``store`` needs; nothing is built or written.
+
+    Parameters
+    ----------
+    design : Design
+        The study's points.
+    options : SweepOptions
+        Its level (which outputs are stored).
+    store : str or path-like
+        The store folder (its nearest existing parent gives the free disk space).
+    chunk_size : int, optional
+        Points per task.
+    workers : int, optional
+        Workers (default: the CPUs); the client holds 4 tasks per worker in flight.
+    remaining : int, optional
+        Points still to compute (default: all).
+    netcdf : str or path-like, optional
+        A planned NetCDF export.
+    store_chunk : int, optional
+        Points per Zarr chunk (default: the runner's choice).
+
+    Returns
+    -------
+    SizeEstimate
+        Store bytes against the free disk [bytes], the client's memory against the available
+        memory [bytes], the export's; ``check()`` raises InputError if something does not fit.
+    """
     n = len(design)
     remaining = n if remaining is None else remaining
     sizes = output_sizes(options)
@@ -611,11 +657,29 @@ def read_blocks(arr, blocks, step: int, n: int, group: int = 16):
 
 def inspect_store(path, outputs, parameters, *, n: int, chunk_size: int, store_chunk: int, full: bool = True,
                   every_chunk_written: bool = False):
-    """(done, Damage): the store's chunk_done (tasks in unreadable chunks of it counted as not done)
-    and what is wrong with the chunks it marks done. ``outputs``, ``parameters``: the variable
-    names the store must have; ``full``: decode every chunk (else: metadata, files present and
-    not empty); ``every_chunk_written``: the store writes all-fill chunks too, so a missing chunk
-    file is damage (else only a missing ``status`` chunk is)."""
+    """Check the chunks a sweep store marks done.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The store.
+    outputs, parameters : sequence of str
+        The output variables and swept coordinates the store must have.
+    n, chunk_size, store_chunk : int
+        Points of the study, points per task, points per Zarr chunk.
+    full : bool, optional
+        Decode every chunk (default); else check metadata and that the files exist, not empty.
+    every_chunk_written : bool, optional
+        The store writes all-fill chunks too, so a missing chunk file is damage (else only a
+        missing ``status`` chunk is).
+
+    Returns
+    -------
+    done : numpy.ndarray
+        The store's ``chunk_done`` (tasks in unreadable chunks of it counted as not done).
+    damage : Damage
+        What is wrong (false when nothing is).
+    """
     import warnings
 
     import numpy as np
