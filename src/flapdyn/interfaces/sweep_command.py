@@ -23,7 +23,6 @@ from flapdyn.interfaces.flyer_options import add_flyer_arguments, overrides_from
 from flapdyn.interfaces.outputs import prepare_folder, prepare_output, write_output
 
 DEFAULT_STEPS = 200        # analysis.floquet.STEPS_PER_PERIOD, kept here so --help imports no NumPy
-DEFAULT_CHUNK = {"averaged": 256, "full": 64}   # points per task: the fastest measured (docs/sweeps.md)
 LEVELS = ("averaged", "full")
 
 EPILOG = """designs (one kind per study; each option repeatable, one per swept field):
@@ -85,7 +84,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="write a summary page of the study as one self-contained HTML file (design, status, "
                         "stable fractions, the --plot figure embedded, the command and version that made it)")
     s.add_argument("--chunk", type=int, metavar="N",
-                   help="points per task (default 256 for --level averaged, 64 for full)")
+                   help="points per task (default 512 for --level averaged, 64 for full, fewer where a study "
+                        "would give under 4 tasks per worker)")
     s.add_argument("--workers", type=int, metavar="N",
                    help="worker processes of the local cluster (default: one per CPU); with --scheduler: wait for N")
     s.add_argument("--scheduler", metavar="ADDRESS",
@@ -132,9 +132,7 @@ def _check_args(args) -> None:
     args.netcdf = prepare_output(args.netcdf, "--netcdf", (".nc",), overwrite=args.overwrite)
     args.plot = prepare_output(args.plot, "--plot", (".png", ".pdf"), overwrite=args.overwrite)
     args.html = prepare_output(args.html, "--html", (".html", ".htm"), overwrite=args.overwrite)
-    if args.chunk is None:
-        args.chunk = DEFAULT_CHUNK[args.level]
-    if args.chunk < 1 or args.chunk > 10**6:
+    if args.chunk is not None and not 1 <= args.chunk <= 10**6:
         raise InputError("--chunk", args.chunk, "allowed: an integer in [1, 1000000]")
     if args.workers is not None and args.workers < 1:
         raise InputError("--workers", args.workers, "allowed: an integer >= 1")
