@@ -6,8 +6,8 @@ its signature (for dataclasses and NamedTuples the fields may be listed under At
 instead). Every public name of ``flapdyn`` resolves (the lazy ``_PUBLIC`` map points at real
 objects), and every documented module imports.
 
-Docstrings are parsed with ``numpydoc.docscrape`` when numpydoc is installed (the Sphinx build
-needs it), else with the small section parser below, which reads the same layout.
+Docstrings are parsed with ``numpydoc.docscrape`` (the parser of the Sphinx build; in the test
+extra), with its warnings as errors.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import re
 import warnings
 
 import pytest
+from numpydoc.docscrape import NumpyDocString
 
 import flapdyn
 
@@ -42,32 +43,6 @@ MODULES = (
     "flapdyn.studies.budget", "flapdyn.studies.kapitza", "flapdyn.studies.speed_stability",
     "flapdyn.studies.reduced_order",
 )
-
-# Files whose docstrings other engineers are writing now; only names defined in them may be PENDING.
-OTHERS_FILES = ("flapdyn.analysis.", "flapdyn.systems.periodic", "flapdyn.systems.hover",
-                "flapdyn.studies.stability", "flapdyn.studies.averaged", "flapdyn.studies.report",
-                "flapdyn.numerics.", "flapdyn.studies.sweep.", "flapdyn.interfaces.")
-
-# Expected failures until their docstrings land: "module.qualname" of the object (remove an entry
-# when its docstring passes; an entry that passes already shows as XPASS in the summary).
-PENDING = {
-    "flapdyn.studies.report.analyze",               # Parameters incomplete
-    "flapdyn.studies.report.Analysis",              # only the dataclass signature
-    "flapdyn.studies.averaged.averaged_system",     # no docstring
-    "flapdyn.studies.averaged.AveragedSystem",      # only the dataclass signature
-    "flapdyn.studies.stability.stability_report",   # Parameters incomplete
-    "flapdyn.studies.stability.StabilityReport",    # only the dataclass signature
-    "flapdyn.systems.periodic.PeriodicSystem",      # only the dataclass signature
-    "flapdyn.systems.hover.hover_system",           # Parameters incomplete
-    "flapdyn.analysis.averaging.averaged_equilibrium",   # Parameters incomplete
-    "flapdyn.analysis.floquet.periodic_orbit",      # Parameters incomplete
-    "flapdyn.analysis.floquet.linear_floquet",      # Parameters incomplete
-    "flapdyn.analysis.floquet.FloquetResult",       # fields not listed
-    "flapdyn.studies.sweep.runner.run_sweep",       # Parameters incomplete
-    "flapdyn.studies.sweep.runner.open_sweep",      # Parameters incomplete
-    "flapdyn.studies.sweep.design.GridDesign",      # Parameters incomplete
-    "flapdyn.studies.sweep.papers.run_scaling",     # Parameters incomplete
-}
 
 RECORD_SECTIONS = ("Parameters", "Other Parameters", "Attributes")
 CALL_SECTIONS = ("Parameters", "Other Parameters")
@@ -106,44 +81,8 @@ def _own_docstring(obj) -> str:
     return inspect.cleandoc(doc) if isinstance(doc, str) else ""
 
 
-def _simple_sections(doc: str) -> dict:
-    """{'Summary': [lines], section title: [lines]}: a numpydoc section is a title line
-    underlined by dashes."""
-    lines = doc.splitlines()
-    sections, title, body = {}, "Summary", []
-    i = 0
-    while i < len(lines):
-        if i + 1 < len(lines) and lines[i].strip() and re.fullmatch(r"-{3,}", lines[i + 1].strip()):
-            sections[title] = body
-            title, body = lines[i].strip(), []
-            i += 2
-            continue
-        body.append(lines[i])
-        i += 1
-    sections[title] = body
-    summary = []
-    for line in sections["Summary"]:
-        if not line.strip():
-            if summary:
-                break
-            continue
-        summary.append(line.strip())
-    sections["Summary"] = summary
-    return sections
-
-
-def _simple_names(lines: list[str]) -> list[str]:
-    """Names of a Parameters-like section: its unindented lines, before ' : '."""
-    return [line.split(" : ")[0].strip() for line in lines if line.strip() and not line[0].isspace()]
-
-
 def _parse(doc: str) -> tuple[list[str], dict]:
     """(summary lines, {section: [entry names]}) of a numpydoc docstring."""
-    try:
-        from numpydoc.docscrape import NumpyDocString
-    except ImportError:
-        sections = _simple_sections(doc)
-        return sections["Summary"], {s: _simple_names(sections.get(s, [])) for s in RECORD_SECTIONS}
     with warnings.catch_warnings():
         warnings.simplefilter("error")          # an unknown section title or a bad layout fails
         parsed = NumpyDocString(doc)
@@ -184,22 +123,10 @@ def _problems(obj) -> list[str]:
     return problems
 
 
-def _case(name):
-    marks = [pytest.mark.xfail(reason="docstring pending in a file another engineer is editing")] \
-        if name in PENDING else []
-    return pytest.param(name, marks=marks, id=name)
-
-
-@pytest.mark.parametrize("name", [_case(n) for n in sorted(OBJECTS)])
+@pytest.mark.parametrize("name", sorted(OBJECTS))
 def test_every_public_name_has_a_numpydoc_docstring(name):
     problems = _problems(OBJECTS[name])
     assert not problems, f"{name}: " + "; ".join(problems)
-
-
-def test_pending_names_are_public_and_live_in_files_others_are_editing():
-    """PENDING may only excuse names that exist and that this test cannot have documented."""
-    assert PENDING <= set(OBJECTS), sorted(PENDING - set(OBJECTS))
-    assert all(n.startswith(OTHERS_FILES) for n in PENDING), sorted(n for n in PENDING if not n.startswith(OTHERS_FILES))
 
 
 @pytest.mark.parametrize("name", sorted(flapdyn.__all__))
@@ -229,21 +156,6 @@ def test_an_unknown_name_is_an_attribute_error():
 @pytest.mark.parametrize("module", MODULES)
 def test_every_documented_module_imports_and_has_a_docstring(module):
     assert _own_docstring(importlib.import_module(module)).strip(), f"{module} has no module docstring"
-
-
-def test_the_section_parser_reads_what_numpydoc_reads():
-    """The fallback parser (used where numpydoc is not installed) agrees with numpydoc on the
-    documented objects, so the check is the same with and without it."""
-    docscrape = pytest.importorskip("numpydoc.docscrape")
-    for name, obj in OBJECTS.items():
-        doc = _own_docstring(obj)
-        if name in PENDING or not doc.strip():
-            continue
-        simple = _simple_sections(doc)
-        parsed = docscrape.NumpyDocString(doc)
-        for section in RECORD_SECTIONS:
-            assert _listed(_simple_names(simple.get(section, []))) == _listed([p.name for p in parsed[section]]), \
-                (name, section)
 
 
 def test_entry_points_take_a_flyer_name_and_refuse_other_types():
