@@ -263,9 +263,17 @@ class _SweepCase:
         return {k: max(v[k] for v in info) for k in ("rss", "peak_rss")}
 
     def close(self):
-        for cluster, client in self.clusters.values():
-            client.close()
-            cluster.close()
+        import logging
+
+        log = logging.getLogger("distributed")
+        level = log.level
+        log.setLevel(logging.ERROR)      # the scheduler's INFO lines on closing are not the bench's output
+        try:
+            for cluster, client in self.clusters.values():
+                client.close()
+                cluster.close()
+        finally:
+            log.setLevel(level)
         self.clusters = {}
 
 
