@@ -74,11 +74,17 @@ def rigid_body_rates(x, a, g, trim):
     numpy.ndarray
         d/dt (u, w, q, theta) (..., 4) [m/s^2, m/s^2, rad/s^2, rad/s].
     """
-    u0, w0, th0 = trim
     shape = x.shape if a.shape[:-1] == x.shape[:-1] else np.broadcast_shapes(x.shape, a.shape[:-1] + (4,))
     out = np.empty(shape, dtype=x.dtype if x.dtype == a.dtype else np.promote_types(x.dtype, a.dtype))
     out[..., :3] = a
-    q = x[..., 2]
+    return _add_rigid_body(out, x, x[..., 2], g, trim)
+
+
+def _add_rigid_body(out, x, q, g, trim):
+    """Add the rigid body's terms (seed 000 eq. 1) to ``out``, whose [..., :3] holds the aerodynamic
+    accelerations, at deviations x (..., 4) from the trim state; q and g come scaled by the time
+    scale where the caller's time is not seconds (the fast sampler). Returns ``out``."""
+    u0, w0, th0 = trim
     u = x[..., 0] if _zero(u0) else u0 + x[..., 0]
     w = x[..., 1] if _zero(w0) else w0 + x[..., 1]
     th = x[..., 3] if _zero(th0) else th0 + x[..., 3]
@@ -343,13 +349,7 @@ class _Field:
                 a += xs[..., 2, None] * Gk[..., 2, :]
                 a += b_k[k]
                 qs = xs[..., 2] * scale
-            u = xs[..., 0] if _zero(u0) else u0 + xs[..., 0]
-            w = xs[..., 1] if _zero(w0) else w0 + xs[..., 1]
-            th = xs[..., 3] if _zero(th0) else th0 + xs[..., 3]
-            out[..., 0] -= qs * w + gs * np.sin(th)
-            out[..., 1] += qs * u + gs * np.cos(th)
-            out[..., 3] = qs
-            return out.reshape(x.shape)
+            return _add_rigid_body(out, xs, qs, gs, (u0, w0, th0)).reshape(x.shape)
         return f
 
     def variational(self, times):
