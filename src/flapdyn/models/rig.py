@@ -93,6 +93,11 @@ class RigGeometry:
         """(m + m_rod / 2) g [N]: the weight whose moment about the pivot is W L sin(gamma)."""
         return (self.body_mass + 0.5 * self.rod_mass) * self.gravity
 
+    @property
+    def max_thrust(self) -> float:
+        """m g e_g / e_T [N]: the largest mean thrust with a pitch balance (e_T F_T = m g e_g cos theta)."""
+        return self.body_mass * self.gravity * self.cg_offset / self.thrust_offset
+
 
 @dataclass(frozen=True)
 class Observation:

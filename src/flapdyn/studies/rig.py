@@ -57,10 +57,9 @@ def balance_equilibrium(geo: RigGeometry, thrust: float) -> tuple[float, float]:
        bio-inspired flight. M.S. thesis, University of California, Irvine.
        Sec. 4.4.
     """
-    ratio = geo.thrust_offset * thrust / (geo.body_mass * geo.gravity * geo.cg_offset)
+    ratio = thrust / geo.max_thrust
     if not 0.0 < ratio <= 1.0:
-        limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
-        raise InputError("thrust", thrust, f"allowed (0, {limit:.4g}] N: above it e_T F_T exceeds m g e_g (no pitch balance)")
+        raise InputError("thrust", thrust, f"allowed (0, {geo.max_thrust:.4g}] N: above it e_T F_T exceeds m g e_g (no pitch balance)")
     theta = math.acos(ratio)
     axis = theta + geo.thrust_inclination
     gamma = brentq(lambda g: thrust * math.cos(g - axis) - geo.pendulum_weight * math.sin(g), 0.0, axis + 0.5 * math.pi)
@@ -440,8 +439,7 @@ def threshold_study(rig: RigFile, frequencies=FREQUENCIES, thrust_fractions=THRU
                                                                      points[i].equilibrium["direct"], flyer)
                               for i in idx)
     geo = rig.propeller_rig_geometry
-    limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
-    thrusts = np.array([t for t in np.asarray(thrust_fractions) * geo.pendulum_weight if t < limit])
+    thrusts = np.array([t for t in np.asarray(thrust_fractions) * geo.pendulum_weight if t < geo.max_thrust])
     return ThresholdStudy(freqs, points, np.array([mean_thrust(d) for d in drives]), thrusts,
                           tuple(_chain([propeller_rig(rig, t) for t in thrusts])), bands)
 
@@ -516,8 +514,7 @@ def simulate_disturbance(rig: RigFile, *, frequency: float | None = None, thrust
 
 
 def _checked_thrust(rig: RigFile, thrust: float) -> float:
-    geo = rig.propeller_rig_geometry
-    limit = geo.body_mass * geo.gravity * geo.cg_offset / geo.thrust_offset
+    limit = rig.propeller_rig_geometry.max_thrust
     if isinstance(thrust, bool) or not isinstance(thrust, (int, float)) or not 0.0 < thrust < limit:
         raise InputError("thrust", thrust, f"allowed (0, {limit:.4g}) N (e_T F_T < m g e_g: a pitch balance exists)")
     return float(thrust)
