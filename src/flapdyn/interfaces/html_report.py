@@ -465,7 +465,8 @@ def analysis_verdict(an) -> tuple[bool | None, str]:
     if an.stability is not None:
         return an.stability.trusted.stable, an.stability.verdict_text()
     line = direct_averaging_line(an)
-    stable = None if "neutrally" in line else an.averaged.stable
+    kinds = {m.stability for m in an.averaged.modes}
+    stable = None if "neutral" in kinds and "unstable" not in kinds else an.averaged.stable   # neutral: no verdict
     return stable, line.removeprefix("Direct averaging: ") + " by direct averaging (no Floquet analysis: --no-floquet)"
 
 
