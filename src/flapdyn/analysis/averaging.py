@@ -179,7 +179,7 @@ def averaging_terms(system: PeriodicSystem, x, grid: CycleGrid | None = None, *,
     References
     ----------
     Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001), eq. 5 and Materials
-    and Methods; Kiani 2020 thesis (seed 004).
+    and Methods; Kiani 2018 M.S. thesis, UC Irvine (seed 004).
     """
     grid = grid or system.cycle_grid()
     x = np.asarray(x, dtype=float)

@@ -252,9 +252,10 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
                    segments: int | None = None, max_steps: int = MAX_STEPS) -> FloquetResult:
     """Floquet analysis of the linear periodic system x' = A(t) x about a fixed point.
 
-    A(t) = dF/dx(x0, t) by complex step; the monodromy is the product of every RK4 step's
-    propagator (all steps computed at once). The steps double (up to ``max_steps``) until the
-    multipliers change by less than CONVERGENCE_TOL between N / 2 and N steps.
+    A(t) = dF/dx(x0, t) from the system's real variational sampler where it has one, else by
+    complex step; the monodromy is the product of every RK4 step's propagator (all steps computed
+    at once). The steps double (up to ``max_steps``) until the multipliers change by less than
+    CONVERGENCE_TOL between N / 2 and N steps.
 
     Parameters
     ----------
@@ -282,8 +283,8 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
 
     References
     ----------
-    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001); Kiani 2020 thesis
-    (seed 004).
+    Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001); Kiani 2018 M.S.
+    thesis, UC Irvine (seed 004).
     """
     x0 = _as_batch(system, x0)
     segments = shooting_segments(system, steps, segments)
@@ -328,10 +329,10 @@ def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
                    tol: float = 1e-8, max_iter: int = 30, max_steps: int = MAX_STEPS, damped: bool = False) -> FloquetResult:
     """The periodic orbit x(t + T) = x(t) of the nonlinear system and its Floquet multipliers.
 
-    Newton multiple shooting on the RK4 flow (segments integrated side by side, sensitivities by
-    complex step), the monodromy from the segment sensitivities, and the steps doubled (each pass
-    starting from the previous orbit) until the multipliers change by less than
-    CONVERGENCE_TOL between N / 2 and N steps.
+    Newton multiple shooting on the RK4 flow (segments integrated side by side; sensitivities from
+    the real variational sampler where the system has one, else by complex step), the monodromy
+    from the segment sensitivities, and the steps doubled (each pass starting from the previous
+    orbit) until the multipliers change by less than CONVERGENCE_TOL between N / 2 and N steps.
 
     Parameters
     ----------
