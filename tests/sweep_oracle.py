@@ -2,8 +2,9 @@
 point through the single-flyer functions of the lower layers (studies.trim.trim,
 studies.derivatives, the physical-time hover system of systems.hover, analysis.averaging and
 analysis.floquet), none of the batch machinery of studies.stability. The orbit is plain Newton
-shooting, so points whose orbit lands far from the trim state (where the study also tries damped
-Newton) are not for this oracle."""
+shooting on SEGMENTS segments (the study shoots on every RK4 step first, so the two agree where
+both find the orbit near the trim state), so points whose orbit lands far from the trim state
+(where the study also tries damped Newton) are not for this oracle."""
 
 import math
 
@@ -11,7 +12,7 @@ import numpy as np
 
 from flapdyn.aero.registry import load_model
 from flapdyn.analysis.averaging import averaging_terms
-from flapdyn.analysis.floquet import linear_floquet, periodic_orbit
+from flapdyn.analysis.floquet import SEGMENTS, linear_floquet, periodic_orbit
 from flapdyn.errors import InputError
 from flapdyn.studies.averaged import averaged_matrix
 from flapdyn.studies.derivatives import complex_step_derivatives
@@ -61,7 +62,7 @@ def _full_analysis(model, options, stable_direct) -> dict:
     A12 = averaging_terms(system, np.zeros(4), system.cycle_grid()).jacobian(2)
     lam2 = sorted_rates(np.linalg.eigvals(A12))
     ltp = linear_floquet(system, steps=options.floquet_steps)
-    orbit = periodic_orbit(system, steps=options.floquet_steps)
+    orbit = periodic_orbit(system, steps=options.floquet_steps, segments=SEGMENTS)
     hover_rates, orbit_rates = sorted_rates(ltp.exponents), sorted_rates(orbit.exponents)
     answered = not (orbit.note.startswith("shooting") and not orbit.converged)
     flags = {"direct": stable_direct, "second": stability_flag(lam2), "floquet_hover": int(ltp.stable),

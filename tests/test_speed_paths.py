@@ -1,6 +1,8 @@
 """The fast paths of the report (issue 16) compute the same numbers as the plain ones: the
 pairwise monodromy product, the dense running-integral matrix, the one-call second derivatives,
-the averaging terms reused as the equilibrium's start, and the shooting reused for the orbit."""
+the averaging terms reused as the equilibrium's start, the shooting reused for the orbit, the
+condensed cyclic Newton solve, every RK4 step as a shooting node, the closed-form averaging of a
+SplitField and the load tables given with the derivatives' quadrature."""
 
 import numpy as np
 import pytest
@@ -158,3 +160,80 @@ def test_trim_reuses_its_trial_loads_and_the_density_hint(hawkmoth):
     finally:
         trim_module.mean_loads = original
     assert len(calls) == 3        # 45 deg, the closed form's check (kept as the trim's loads), the bumped check
+
+
+@pytest.mark.parametrize("S", [1, 2, 7, 10, 64])
+def test_condensed_cyclic_solve_equals_the_dense_block_system(S):
+    """Newton's multiple-shooting step by the prefix scan of the affine maps against a dense solve
+    of the block-cyclic system sens_s dX_s - dX_{s+1} = -r_s written out in full. The segment maps
+    are near the identity, as a period's RK4 steps are (the condensed solve loses accuracy in
+    proportion to the growth of their products over the period)."""
+    rng = np.random.default_rng(S)
+    B, n = 3, 4
+    sens = np.eye(n) + 0.3 / np.sqrt(S) * rng.normal(size=(S, B, n, n))
+    r = rng.normal(size=(S, B, n))
+    dX, ok = floquet._solve_cyclic(sens, r)
+    assert ok.all()
+    for b in range(B):
+        J = np.zeros((S * n, S * n))
+        for s in range(S):
+            J[s * n:(s + 1) * n, s * n:(s + 1) * n] += sens[s, b]
+            t = (s + 1) % S
+            J[s * n:(s + 1) * n, t * n:(t + 1) * n] -= np.eye(n)
+        ref = np.linalg.solve(J, -r[:, b].ravel()).reshape(S, n)
+        assert np.allclose(dX[:, b], ref, rtol=1e-10, atol=1e-12)
+
+
+def test_condensed_cyclic_solve_flags_a_singular_member():
+    sens = np.broadcast_to(np.eye(2), (5, 2, 2, 2)).copy()      # member 0: M = I, I - M singular
+    sens[:, 1] *= 0.5
+    dX, ok = floquet._solve_cyclic(sens, np.ones((5, 2, 2)))
+    assert not ok[0] and ok[1] and np.all(np.isnan(dX[:, 0])) and np.all(np.isfinite(dX[:, 1]))
+
+
+def test_every_step_shooting_finds_the_orbit_of_ten_segments(hawkmoth_trimmed):
+    """Every RK4 step a shooting node (the linearized hover system's default) against 10 segments:
+    the same discrete RK4 orbit, so the same monodromy, cycle mean and start state."""
+    for system in (hover_system(hawkmoth_trimmed), hover_batch_system([hawkmoth_trimmed] * 2)):
+        every, ten = floquet.periodic_orbit(system), floquet.periodic_orbit(system, segments=floquet.SEGMENTS)
+        assert np.all(every.converged) and np.all(ten.converged)
+        assert np.allclose(every.monodromy, ten.monodromy, rtol=1e-10, atol=1e-12)
+        assert np.allclose(every.state0, ten.state0, rtol=1e-10, atol=1e-13)
+        assert np.allclose(every.mean, ten.mean, rtol=1e-10, atol=1e-13)
+        assert np.allclose(every.peak_to_peak, ten.peak_to_peak, rtol=1e-10)
+
+
+@pytest.mark.parametrize("where", ["hover", "forward"])
+def test_split_field_averaging_equals_the_general_path(hawkmoth_trimmed, where):
+    """Lambda_1, Lambda_2 and their Jacobians in closed form (SplitField) against the general
+    path (the same system with the plain rhs) at random states, one flyer and batches: equal to
+    round-off, d Lambda_2 / dx to the general path's central-difference error."""
+    from dataclasses import replace
+
+    from flapdyn.aero.registry import as_load_model
+
+    model = as_load_model(hawkmoth_trimmed) if where == "hover" else _forward_flight_model()
+    rng = np.random.default_rng(5)
+    for system in (hover_system(model), hover_batch_system([model]), hover_batch_system([model, model])):
+        plain = replace(system, rhs=system.rhs.rhs)
+        assert system.split is not None and plain.split is None
+        grid = system.cycle_grid()
+        x = rng.normal(size=(system.batch or 1, 4)) * [0.3, 0.3, 3.0, 0.5]
+        x = x if system.batch else x[0]
+        a, b = averaging_terms(system, x, grid), averaging_terms(plain, x, grid)
+        for name, tol in (("lambda1", 1e-13), ("lambda2", 1e-12), ("jacobian1", 1e-13), ("jacobian2", 1e-9)):
+            got, ref = getattr(a, name), getattr(b, name)
+            assert np.allclose(got, ref, rtol=tol, atol=tol * np.abs(ref).max()), name
+    assert hover_system(model, "full").split is None
+
+
+def test_load_tables_given_by_the_report_equal_the_systems_own(hawkmoth_trimmed):
+    """The integrators' load tables computed with the derivatives' quadrature (one load-model call)
+    give the linear Floquet analysis of the tables the system computes itself."""
+    from flapdyn.aero.linearization import batch_derivative_series
+    from flapdyn.systems.hover import load_table_grid, shared_breakpoint_phases
+
+    table = load_table_grid(1.0, shared_breakpoint_phases([hawkmoth_trimmed])).t
+    given = hover_batch_system([hawkmoth_trimmed], table_series=batch_derivative_series([hawkmoth_trimmed], table))
+    own = hover_batch_system([hawkmoth_trimmed])
+    assert np.array_equal(floquet.linear_floquet(given).monodromy, floquet.linear_floquet(own).monodromy)

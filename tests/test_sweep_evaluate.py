@@ -50,9 +50,12 @@ def test_forward_flight_points_in_a_batch_equal_one_by_one():
     """Forward flight through the batched path (trim offsets in the batched hover system, AFTC
     trims per point, per-member Floquet refinement) gives the numbers of the points evaluated
     alone, and the plain single-flyer chain's where its plain Newton orbit stays near the trim
-    state. At 1.5 m/s with the body at 10 deg plain Newton lands on a distant orbit (u +7 m/s,
-    theta -103 deg); the study, like `flapdyn analyze`, then keeps the damped-Newton orbit nearer
-    the trim (regression values of this code, 2026-12-17: u -2.1 m/s, theta +18 deg, +2.11 1/s)."""
+    state (1 m/s, body at 5 deg). Elsewhere plain Newton on SEGMENTS segments lands on a distant
+    orbit (u +6.9 m/s, theta -95 deg at 0.5 m/s; u +7.1 m/s, theta -103 deg at 1.5 m/s with the
+    body at 10 deg), and the study, like `flapdyn analyze`, keeps the nearest orbit its further
+    attempts find: at 0.5 m/s damped Newton on every RK4 step, at 1.5 m/s damped Newton on
+    SEGMENTS segments (regression values of this code, 2026-12-17: u -0.62 m/s, theta +5.0 deg,
+    +2.78 1/s; u -2.1 m/s, theta +18 deg, +2.11 1/s)."""
     template = FlyerTemplate("hawkmoth", {"flight.speed": 1.0, "analysis.trim": "aftc",
                                           "analysis.trim_for": ["alpha_d", "alpha_u", "offset"]})
     a = {"flight.speed": np.array([0.5, 1.0, 1.5]), "flight.body_angle_deg": np.array([0.0, 5.0, 10.0])}
@@ -63,10 +66,13 @@ def test_forward_flight_points_in_a_batch_equal_one_by_one():
     for name in batch:
         for i in range(3):
             _same(batch[name][i], alone[i][name][0], name)
-        for i in (0, 1):
-            _same(batch[name][i], plain[name][i], name)
+        _same(batch[name][1], plain[name][1], name)
     scale = np.array([3.03, 3.03, 3.03 / 0.01826, 1.0])        # U_ref, U_ref, U_ref / c, 1 (the study's scales)
-    assert np.max(np.abs(batch["orbit_mean"][2]) / scale) < 0.5 * np.max(np.abs(plain["orbit_mean"][2]) / scale)
+    for i in (0, 2):
+        assert np.max(np.abs(batch["orbit_mean"][i]) / scale) < 0.5 * np.max(np.abs(plain["orbit_mean"][i]) / scale)
+    assert batch["orbit_mean"][0, 0] == pytest.approx(-0.622, abs=0.01)
+    assert batch["orbit_mean"][0, 3] == pytest.approx(np.radians(5.04), abs=np.radians(0.5))
+    assert batch["leading_floquet_orbit"][0] == pytest.approx(2.783, abs=0.01)
     assert batch["orbit_mean"][2, 3] == pytest.approx(np.radians(18.3), abs=np.radians(0.5))
     assert batch["leading_floquet_orbit"][2] == pytest.approx(2.112, abs=0.01)
 

@@ -183,6 +183,8 @@ def averaging_terms(system: PeriodicSystem, x, grid: CycleGrid | None = None, *,
     """
     grid = grid or system.cycle_grid()
     x = np.asarray(x, dtype=float)
+    if system.split is not None and not third:
+        return _split_terms(system, x, grid)
     if jacobians or third:             # F, J and the second derivatives from one call of the field
         F, J, H = _field_derivatives(system, x, grid)
     else:
@@ -210,6 +212,49 @@ def averaging_terms(system: PeriodicSystem, x, grid: CycleGrid | None = None, *,
     bracket12 = (jac2 @ lam1[..., None] - jac1 @ lam2[..., None])[..., 0]           # [Lambda_1, Lambda_2]
     lam3 = -0.5 * grid.period * bracket12 + grid.mean(double) / 3.0
     return AveragingTerms(x, lam1, lam2, jac1, jac2, lam3)
+
+
+def _split_terms(system: PeriodicSystem, x: np.ndarray, grid: CycleGrid) -> AveragingTerms:
+    """Lambda_1, Lambda_2 and their Jacobians in closed form for a field F = c(t) + L(t) x + N(x)
+    (PeriodicSystem.split). With C, Lc the running integrals of c and L, V1 = C + Lc x + t N, and
+    the terms in t N cancel in the bracket:
+
+        Lambda_1 = <c> + <L> x + N,        Lambda_2 = (a0 + A1 x + P N + dN (p - P x)) / 2,
+
+    a0 = <L C - Lc c>, A1 = <L Lc - Lc L>, P = <t L - Lc>, p = <C - t c> (<.>: the grid's cycle
+    mean), taken once per grid; the Jacobians follow with the exact second derivatives of N. The
+    same quadrature as the general path, so the same numbers up to round-off and the general
+    path's central-difference error in d Lambda_2 / dx."""
+    split = system.split
+    c_bar, L_bar, a0, A1, P, p = _split_integrals(split, grid)
+    single = system.batch is None
+    xb = x.reshape(1, -1) if single else x
+    N, D, H = split.nonlinear(xb)                                   # (B, n), (B, n, n), (B, n, n, n)
+    w = p - (P @ xb[..., None])[..., 0]
+    lam1 = c_bar + (L_bar @ xb[..., None])[..., 0] + N
+    lam2 = 0.5 * (a0 + ((A1 @ xb[..., None]) + P @ N[..., None] + D @ w[..., None])[..., 0])
+    jac1 = L_bar + D
+    jac2 = 0.5 * (A1 + P @ D - D @ P + np.einsum("bikj,bk->bij", H, w))
+    if single:
+        lam1, lam2, jac1, jac2 = lam1[0], lam2[0], jac1[0], jac2[0]
+    return AveragingTerms(x, lam1, lam2, jac1, jac2)
+
+
+def _split_integrals(split, grid: CycleGrid) -> tuple[np.ndarray, ...]:
+    """(<c>, <L>, a0, A1, P, p) of _split_terms on ``grid`` (B axis first), kept on the split."""
+    key = (grid.period, grid.nodes_per_segment, grid.t.tobytes())
+    if key not in split.cache:
+        c, L = split.forcing(grid.t)                                # (B, N, n), (B, N, n, n)
+        c, L = np.moveaxis(c, 1, 0), np.moveaxis(L, 1, 0)           # nodes first
+        C, Lc = grid.cumulative(c), grid.cumulative(L)
+        t = grid.t.reshape(-1, 1, 1)
+        a0 = grid.mean((L @ C[..., None] - Lc @ c[..., None])[..., 0])
+        A1 = grid.mean(L @ Lc - Lc @ L)
+        P = grid.mean(t[..., None] * L - Lc)
+        p = grid.mean(C - t * c)
+        split.cache.clear()
+        split.cache[key] = (grid.mean(c), grid.mean(L), a0, A1, P, p)
+    return split.cache[key]
 
 
 def direct_average(system: PeriodicSystem, x, grid: CycleGrid | None = None) -> np.ndarray:

@@ -4,7 +4,10 @@ multiple shooting, its monodromy matrix, multipliers mu = eig(M) and exponents l
 
 Integration: the breakpoint-aligned fixed-step RK4 of analysis.fixed_step. The period is cut into shooting segments of
 equal step counts that are integrated side by side as one batch, so a period costs N / S
-vectorized steps; the monodromy is the product of the segment matrices. For the orbit, the
+vectorized steps; the monodromy is the product of the segment matrices. With EVERY_STEP
+(PeriodicSystem.segments) each RK4 step is a segment: a Newton iteration is one batched step.
+Newton's cyclic linear system is condensed by a prefix scan of the segments' affine maps
+(_solve_cyclic), so its cost grows as S log S, not (S n)^3. For the orbit, the
 segment sensitivities come from the system's real variational sampler (state and tangents
 integrated together, PeriodicSystem.variational) where it has one, else from the complex step of
 the flow (x + i h e_j) in the same batch; both give the exact Jacobian of the discrete RK4 flow.
@@ -27,7 +30,7 @@ import numpy as np
 from flapdyn.analysis.fixed_step import (Segments, chain_product, rk4_segments, stage_times, step_bounds,
                                         step_jacobians, tangent_probe, tangent_split)
 from flapdyn.numerics.complex_step import probe, split
-from flapdyn.systems.periodic import PeriodicSystem
+from flapdyn.systems.periodic import EVERY_STEP, PeriodicSystem
 
 STEPS_PER_PERIOD = 200
 SEGMENTS = 10              # shooting segments unless the system asks for others (PeriodicSystem.segments)
@@ -195,14 +198,6 @@ def _relative_change(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.max(np.abs(a - b), axis=-1) / np.maximum(np.max(np.abs(b), axis=-1), 1.0)
 
 
-def _product(Ms: np.ndarray) -> np.ndarray:
-    """Ms (S, ..., n, n) -> Ms[S-1] ... Ms[0]."""
-    M = np.broadcast_to(np.eye(Ms.shape[-1]), Ms.shape[1:])
-    for Mi in Ms:
-        M = Mi @ M
-    return M
-
-
 def _as_batch(system: PeriodicSystem, x0) -> np.ndarray:
     """x0 (n,) or (B, n) (default 0) as (B, n); B = 1 for a single system."""
     n, B = system.dimension, system.batch or 1
@@ -219,14 +214,17 @@ def _unbatch(system: PeriodicSystem, result: FloquetResult) -> FloquetResult:
                    note=str(result.note[0]), steps=int(np.atleast_1d(result.steps)[0]), **fields)
 
 
-def shooting_segments(system: PeriodicSystem, steps: int, segments: int | None = None) -> int:
+def shooting_segments(system: PeriodicSystem, steps: int, segments: int | str | None = None) -> int:
     """Number of shooting segments (int) for ``steps`` RK4 steps per period: ``segments``, else
-    the system's own choice, else SEGMENTS, reduced to the largest divisor of N / 2 (N and N / 2
-    steps are both integrated). The
-    periodic orbit and the monodromy do not depend on it (the segments chain the same RK4 steps);
-    the cost does: fewer, larger array calls where each stage is costly, fewer Newton unknowns
-    where it is cheap."""
+    the system's own choice, else SEGMENTS; EVERY_STEP gives ``steps`` (every step a node),
+    another number is reduced to the largest divisor of N / 2 (N and N / 2 steps are both
+    integrated). The periodic orbit and the monodromy do not depend on it (the segments chain the
+    same RK4 steps); the cost does: fewer, larger array calls where each stage is costly, and
+    where it is cheap one RK4 step per Newton iteration on every step at once. Which orbit
+    Newton reaches from a distant start can depend on it."""
     wanted = segments or system.segments or SEGMENTS
+    if wanted == EVERY_STEP:
+        return steps
     return math.gcd(max(steps // 2, 1), wanted)
 
 
@@ -396,29 +394,19 @@ def _merge(old: FloquetResult, new: FloquetResult, take: np.ndarray) -> FloquetR
                    **fields)
 
 
-def _newton_matrix(sens: np.ndarray) -> np.ndarray:
-    """(B, S n, S n) Jacobian of the residuals r_s = end_s(X_s) - X_{s+1}: blocks sens_s on the
-    diagonal and -I on the cyclic superdiagonal."""
-    S, B, n, _ = sens.shape
-    J = np.zeros((B, S, n, S, n))
-    s = np.arange(S)
-    J[:, s, :, s, :] = sens
-    J[:, s, :, (s + 1) % S, :] -= np.eye(n)
-    return J.reshape(B, S * n, S * n)
-
-
-def _solve_each(J: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Batched solve; members with a singular or non-finite system get NaN and ok = False."""
-    ok = np.isfinite(J).all(axis=(1, 2)) & np.isfinite(rhs).all(axis=1)
+def _condensed_solve(lhs: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve lhs (B, n, n) d = rhs (B, n) per member; members with a singular or non-finite system
+    get NaN and ok = False."""
+    ok = np.isfinite(lhs).all(axis=(1, 2)) & np.isfinite(rhs).all(axis=1)
     out = np.full(rhs.shape, np.nan)
     if ok.all():
         try:
-            return np.linalg.solve(J, rhs[..., None])[..., 0], ok
+            return np.linalg.solve(lhs, rhs[..., None])[..., 0], ok
         except np.linalg.LinAlgError:
             pass
     for b in np.flatnonzero(ok):
         try:
-            out[b] = np.linalg.solve(J[b], rhs[b])
+            out[b] = np.linalg.solve(lhs[b], rhs[b])
         except np.linalg.LinAlgError:
             ok[b] = False
     return out, ok
@@ -493,11 +481,11 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
         ends, sens, path = _shoot(system, X, seg, f, record=True, variational=fv)
         states = path[0]
     with np.errstate(over="ignore", invalid="ignore"):    # an overflow is reported (OVERFLOW_NOTE)
-        M = _product(sens)
+        M = chain_product(sens)
     mu, lam = _spectrum(M, system.period)
     states = np.moveaxis(states, 0, 1)                                   # (S, m + 1, B, n)
     orbit = np.concatenate([states[:, :-1].reshape(-1, B, n), states[-1:, -1]])   # (N + 1, B, n) at seg.bounds
-    change = _relative_change(_eigvals(_coarse_monodromy(system, X, orbit, seg, steps // 2, segments)), mu)
+    change = _relative_change(_eigvals(_coarse_monodromy(system, orbit, seg, steps // 2, segments)), mu)
     note = _overflow_notes(M, steps, note)
     mean = np.einsum("sm,smbn->bn", seg.h / system.period, 0.5 * (states[:, :-1] + states[:, 1:]))
     p2p = states.max(axis=(0, 1)) - states.min(axis=(0, 1))
@@ -506,11 +494,12 @@ def _shoot_orbit(system: PeriodicSystem, x0: np.ndarray, steps: int, segments: i
     return result, (seg.bounds, np.moveaxis(orbit, 0, 1))
 
 
-def _coarse_monodromy(system, X, orbit, seg: Segments, steps: int, segments: int) -> np.ndarray:
+def _coarse_monodromy(system, orbit, seg: Segments, steps: int, segments: int) -> np.ndarray:
     """The monodromy at ``steps`` (N / 2) steps per period about the orbit, for the convergence
     check: where the coarse steps are pairs of the fine ones, the product of one coarse RK4 step's
     Jacobian from every second state of the orbit (N + 1, B, n), all steps at once; otherwise
-    the coarse segments shot from the segment starts X."""
+    the coarse segments shot from the orbit at their start times (interpolated between the
+    states at the fine step bounds seg.bounds)."""
     bounds = step_bounds(system, steps)
     if len(seg.bounds) == 2 * len(bounds) - 1 and np.array_equal(seg.bounds[::2], bounds):
         times = stage_times(bounds)
@@ -518,20 +507,35 @@ def _coarse_monodromy(system, X, orbit, seg: Segments, steps: int, segments: int
         f = system.sampler(times) if fv is None else None
         with np.errstate(over="ignore", invalid="ignore"):
             return chain_product(step_jacobians(f, orbit[:-1:2], bounds, fv)[1])
-    seg_c = Segments.build(system, steps, segments)
+    seg_c = Segments.build(system, steps, math.gcd(steps, segments))
+    starts = _states_at((seg.bounds, np.moveaxis(orbit, 0, 1)), seg_c.bounds[seg_c.first])
     times = seg_c.stage_times()
     fv = system.variational(times)
     with np.errstate(over="ignore", invalid="ignore"):
-        return _product(_shoot(system, X, seg_c, system.sampler(times) if fv is None else None, variational=fv)[1])
+        return chain_product(_shoot(system, starts, seg_c, system.sampler(times) if fv is None else None,
+                                    variational=fv)[1])
 
 
 def _solve_cyclic(sens: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The Newton step dX (S, B, n) of multiple shooting, sens_s dX_s - dX_{s+1} = -r_s (cyclic),
-    as one batched dense solve of the (S n) system; members with a singular or non-finite system
-    get NaN and ok = False."""
+    """The Newton step dX (S, B, n) of multiple shooting: the cyclic system
+    dX_{s+1} = sens_s dX_s + r_s (s = 0..S-1, dX_S = dX_0), condensed. The affine maps
+    (sens_s, r_s), as (n + 1) x (n + 1) matrices [[sens_s, r_s], [0, 1]], are composed by an
+    inclusive prefix scan (log2 S batched products, no loop over the segments); the whole period's
+    map (M, c) gives (I - M) dX_0 = c, and dX_s follows from the prefix maps. Members whose
+    system is singular or not finite get NaN and ok = False."""
     S, B, n, _ = sens.shape
-    dX, solved = _solve_each(_newton_matrix(sens), -np.moveaxis(r, 0, 1).reshape(B, -1))
-    return np.moveaxis(dX.reshape(B, S, n), 1, 0), solved
+    E = np.zeros((S, B, n + 1, n + 1))
+    E[..., :n, :n] = sens
+    E[..., :n, n] = r
+    E[..., n, n] = 1.0
+    with np.errstate(over="ignore", invalid="ignore"):        # a non-finite member is reported (ok = False)
+        offset = 1
+        while offset < S:                                       # E_s <- E_s ... E_0
+            E[offset:] = E[offset:] @ E[:-offset]
+            offset *= 2
+        d0, ok = _condensed_solve(np.eye(n) - E[-1, :, :n, :n], E[-1, :, :n, n])
+        rest = (E[:-1, :, :n, :n] @ d0[None, ..., None])[..., 0] + E[:-1, :, :n, n]
+    return np.concatenate([d0[None], rest]), ok
 
 
 def _states_at(path, times) -> np.ndarray:

@@ -33,6 +33,21 @@ def _inverse_vandermonde(p: int) -> np.ndarray:
     return inv
 
 
+@lru_cache(maxsize=16)
+def _interpolation(edges: bytes, p: int, times: bytes) -> tuple:
+    """CycleGrid.interpolation for the grid of these segment edges and p nodes per segment at
+    these times (float64 bytes), with each piece's (segment, rows, L[rows]); kept for the next grid
+    with the same phases (the analyses of one flyer, every member of a study)."""
+    edges, times = np.frombuffer(edges), np.frombuffer(times)
+    idx = np.clip(np.searchsorted(edges, times, side="left") - 1, 0, len(edges) - 2)
+    a, b = edges[idx], edges[idx + 1]
+    s = 2.0 * (times - a) / (b - a) - 1.0
+    L = legendre.legvander(s, p - 1) @ _inverse_vandermonde(p)
+    L.flags.writeable = idx.flags.writeable = False
+    pieces = tuple((int(k), np.flatnonzero(idx == k), np.ascontiguousarray(L[idx == k])) for k in np.unique(idx))
+    return L, idx, pieces
+
+
 @dataclass(frozen=True)
 class CycleGrid:
     """Gauss-Legendre quadrature over one period, split into smooth segments.
@@ -101,23 +116,21 @@ class CycleGrid:
         (in [0, T]), so that f(times) ~ einsum("kj,kj...->k...", L, values.reshape(S, p, ...)[idx]).
         Spectrally accurate where f is analytic between the breakpoints (a time on a segment edge
         takes the segment on its left, except t = 0)."""
-        times = np.asarray(times, dtype=float)
-        p = self.nodes_per_segment
-        idx = np.clip(np.searchsorted(self.edges, times, side="left") - 1, 0, len(self.edges) - 2)
-        a, b = self.edges[idx], self.edges[idx + 1]
-        s = 2.0 * (times - a) / (b - a) - 1.0
-        return legendre.legvander(s, p - 1) @ _inverse_vandermonde(p), idx
+        return self._interpolation(times)[:2]
+
+    def _interpolation(self, times):
+        times = np.ascontiguousarray(times, dtype=float)
+        return _interpolation(self.edges.tobytes(), self.nodes_per_segment, times.tobytes())
 
     def interpolate(self, values: np.ndarray, times) -> np.ndarray:
         """Values sampled at the nodes (first axis, (N, ...)) interpolated to ``times``: an array
         (len(times), ...) (see interpolation)."""
-        L, idx = self.interpolation(times)
+        _, idx, pieces = self._interpolation(times)
         p = self.nodes_per_segment
         seg = values.reshape((-1, p, int(np.prod(values.shape[1:], dtype=int))))
         out = np.empty((len(idx), seg.shape[-1]), dtype=values.dtype)
-        for s in np.unique(idx):           # one matrix product per smooth piece
-            rows = idx == s
-            out[rows] = L[rows] @ seg[s]
+        for s, rows, L in pieces:          # one matrix product per smooth piece
+            out[rows] = L @ seg[s]
         return out.reshape((len(idx),) + values.shape[1:])
 
     def cumulative(self, values: np.ndarray) -> np.ndarray:

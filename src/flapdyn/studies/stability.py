@@ -27,14 +27,14 @@ import numpy as np
 from flapdyn.aero.linearization import batch_derivative_series, derivative_series
 from flapdyn.aero.registry import as_load_model
 from flapdyn.analysis.averaging import AveragedEquilibrium, averaged_equilibrium, averaging_terms
-from flapdyn.analysis.floquet import (MAX_STEPS, STEPS_PER_PERIOD, FloquetResult, linear_floquet, periodic_orbit,
-                                     scale_rates)
+from flapdyn.analysis.floquet import (MAX_STEPS, SEGMENTS, STEPS_PER_PERIOD, FloquetResult, linear_floquet,
+                                     periodic_orbit, scale_rates)
 from flapdyn.analysis.modes import NEUTRAL_TOL, modes, name_vector
 from flapdyn.errors import InputError
 from flapdyn.numerics.cycle_grid import CycleGrid
 from flapdyn.studies.averaged import averaged_matrix
 from flapdyn.studies.derivatives import StabilityDerivatives
-from flapdyn.systems.hover import STATE_NAMES, hover_batch_system, shared_breakpoint_phases
+from flapdyn.systems.hover import STATE_NAMES, hover_batch_system, load_table_grid, shared_breakpoint_phases
 
 # What NumPy and SciPy raise when a computation cannot go on (an overflow, a NaN in a solver); an
 # InputError is a ValueError too: catch it first, it is the user's mistake, not the numerics'.
@@ -402,7 +402,9 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     models = tuple(as_load_model(m) for m in models)
     flyers = [m.flyer for m in models]
     shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
-    derivs, quadrature = _derivatives_and_series(models)
+    phases = shared_breakpoint_phases(flyers)
+    tables = options.level != "averaged" and options.aero == "linearized"       # the integrators' load tables
+    derivs, quadrature, tables = _derivatives_and_series(models, load_table_grid(1.0, phases).t if tables else None)
     A1 = np.stack([averaged_matrix(d) for d in derivs])
     where = "hover" if all(f.flight.hover for f in flyers) else "trim"
     scales = np.array([_scales(f) for f in flyers])
@@ -411,14 +413,14 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     ratio = 2 * math.pi * freq / np.abs(direct.rates).max(axis=1)
     if options.level == "averaged":
         return StabilityBatch(models, options, derivs, A1, ratio, (direct,))
-    grid = CycleGrid.build(1.0, shared_breakpoint_phases(flyers), 24, 2)   # the system's cycle_grid()
+    grid = CycleGrid.build(1.0, phases, 24, 2)                  # the system's cycle_grid()
     phase = quadrature[0]
     if not options.third_order and phase.shape == grid.t.shape and np.max(np.abs(phase - grid.t)) <= SAME_NODES:
         series = quadrature[1:]        # the derivatives' own quadrature is this grid: its g0, G serve
         # (not for third order: its nested central differences amplify the 1e-16 node shift to ~1e-6)
     else:
         series = batch_derivative_series(models, grid.t)      # shared by the system and k_theta's closed form
-    system = hover_batch_system(models, options.aero, series=(grid.t,) + series)
+    system = hover_batch_system(models, options.aero, series=(grid.t,) + series, table_series=tables)
     T = np.asarray(system.time_scale, dtype=float)
     at_trim = averaging_terms(system, np.zeros((len(models), 4)), grid)      # also the equilibrium's start
     A12 = at_trim.jacobian(2) / T[:, None, None]
@@ -449,16 +451,20 @@ def _derivatives(models) -> tuple[StabilityDerivatives, ...]:
     return _derivatives_and_series(models)[0]
 
 
-def _derivatives_and_series(models):
-    """(_derivatives, (phases (nt,), g0 (B, nt, 3), G (B, nt, 3, 3))): the series on the
-    quadrature as well, which the time-periodic system reuses where its grid has the same nodes
-    (the hover quadrature and the system's 24-node grid agree to round-off)."""
+def _derivatives_and_series(models, extra=None):
+    """(_derivatives, (phases (nt,), g0 (B, nt, 3), G (B, nt, 3, 3)), extra series): the series on
+    the quadrature as well, which the time-periodic system reuses where its grid has the same nodes
+    (the hover quadrature and the system's 24-node grid agree to round-off), and (g0, G) at the
+    ``extra`` phases (None: none), from the same call of the load model."""
     t0, w = models[0].flyer.kinematics.cycle_quadrature()
     phase = t0 / models[0].flyer.kinematics.period
-    g0, G = batch_derivative_series(models, phase)
+    nq = len(phase)
+    g0, G = batch_derivative_series(models, phase if extra is None else np.concatenate([phase, extra]))
+    rest = None if extra is None else (g0[:, nq:], G[:, nq:])
+    g0, G = g0[:, :nq], G[:, :nq]
     derivs = tuple(StabilityDerivatives(m.flyer, phase * m.flyer.kinematics.period, w, g0[b], G[b])
                    for b, m in enumerate(models))
-    return derivs, (phase, g0, G)
+    return derivs, (phase, g0, G), rest
 
 
 def _scales(flyer) -> list[float]:
@@ -508,26 +514,32 @@ def _distance(orbit: FloquetResult, scales) -> np.ndarray:
     return np.where(_answered(orbit) & np.isfinite(d), d, math.inf)
 
 
+# after plain Newton on the system's own segments (every RK4 step for the linearized loads): the
+# further attempts (segments, damped) for members whose orbit lies far from the trim state
+ORBIT_ATTEMPTS = ((None, True), (SEGMENTS, False), (SEGMENTS, True))
+DAMPED_NOTE = "found by damped Newton (plain Newton landed farther from the trim state)"
+
+
 def nearest_orbits(models, system, options: StabilityOptions, scales) -> FloquetResult:
-    """The periodic orbits (a batched FloquetResult) by plain Newton shooting from the trim
-    state of ``system`` (the hover batch of ``models``); members where it fails or
-    lands far from the trim (more than ORBIT_SPEED_LIMIT of U_ref or ORBIT_TILT_LIMIT_DEG in pitch,
-    as in forward flight, where the forcing can pull Newton towards a distant orbit) are shot
-    again by damped Newton, keeping the orbit nearer the trim state."""
-    plain = periodic_orbit(system, steps=options.steps)
+    """The periodic orbits (a batched FloquetResult) nearest the trim state that Newton shooting
+    finds from it. Plain Newton on the segments of ``system`` (the hover batch of ``models``; every
+    RK4 step for the linearized loads) first; members where it fails or lands far from the trim
+    (more than ORBIT_SPEED_LIMIT of U_ref or ORBIT_TILT_LIMIT_DEG in pitch, as in forward flight,
+    where the forcing can pull Newton towards a distant orbit) are shot again by the further
+    ORBIT_ATTEMPTS (damped Newton, and both on SEGMENTS segments, whose iterates run differently),
+    each keeping the orbit nearer the trim state."""
     limit = min(ORBIT_SPEED_LIMIT, math.radians(ORBIT_TILT_LIMIT_DEG))
-    far = np.flatnonzero(_distance(plain, scales) > limit)
-    if not far.size:
-        return plain
-    sub = hover_batch_system([models[i] for i in far], options.aero)
-    damped = periodic_orbit(sub, steps=options.steps, damped=True)
-    nearer = _distance(damped, scales[far]) < _distance(plain, scales)[far]
-    if not nearer.any():
-        return _explain_failures(models, plain, system, options)
-    keep = np.flatnonzero(nearer)
-    return _explain_failures(models, plain.with_members(far[keep], _members(damped, keep),
-                             "found by damped Newton (plain Newton landed farther from the trim state)"),
-                             system, options)
+    orbit = periodic_orbit(system, steps=options.steps)
+    for segments, damped in ORBIT_ATTEMPTS:
+        far = np.flatnonzero(_distance(orbit, scales) > limit)
+        if not far.size:
+            return orbit
+        sub = hover_batch_system([models[i] for i in far], options.aero)
+        other = periodic_orbit(sub, steps=options.steps, segments=segments, damped=damped)
+        nearer = np.flatnonzero(_distance(other, scales[far]) < _distance(orbit, scales)[far])
+        if nearer.size:
+            orbit = orbit.with_members(far[nearer], _members(other, nearer), DAMPED_NOTE if damped else "")
+    return _explain_failures(models, orbit, system, options)
 
 
 FOLD_EXPONENT_FRACTION = 0.02   # an exponent below this fraction of the largest |exponent|: near a multiplier of 1

@@ -34,7 +34,7 @@ from flapdyn.aero.loads import map_kinematics, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
 from flapdyn.numerics.cycle_grid import CycleGrid
-from flapdyn.systems.periodic import PeriodicSystem, Samplers
+from flapdyn.systems.periodic import EVERY_STEP, PeriodicSystem, Samplers, SplitField
 
 STATE_NAMES = ("u", "w", "q", "theta")
 TABLE_NODES = 32      # Gauss nodes per smooth piece of the load tables the integrators interpolate
@@ -42,17 +42,17 @@ TABLE_SEGMENTS = 4
 AERO_FORMS = ("linearized", "full")
 
 
-def hover_segments(aero: str) -> int:
+def hover_segments(aero: str) -> int | str:
     """Shooting segments for Floquet (PeriodicSystem.segments) for ``aero`` ("linearized" or
-    "full"); returns an int. Measured on the hawkmoth, one core.
-    Segments run side by side, so more of them mean fewer, larger array calls. A full-loads stage
+    "full"); returns an int or EVERY_STEP. Measured on the hawkmoth, one core.
+    Segments run side by side, so more of them mean fewer, larger array calls. The linearized
+    field's stage is a few small array calls, so every RK4 step is a shooting node (a Newton
+    iteration is one batched RK4 step: 0.4 ms against 2.1 ms on 10 segments). A full-loads stage
     is a blade-element call on every state, whose cost grows with its size: 25 segments halve the
-    time of 10 (50 are slower again). The linearized system keeps 10: for one flyer 50 would be
-    3x faster, but Newton started from the trim state on 50 segments lands the hawkmoth at 1 m/s
-    on a distant orbit (u +6.9 m/s) that 10 segments (and damped Newton) avoid, and a study of
-    many flyers pays (segments x 4)^3 per member in the Newton solves. The orbit and its
-    multipliers do not depend on the segments once found (the same RK4 steps are chained)."""
-    return 25 if aero == "full" else 10
+    time of 10 (50 are slower again). The orbit and its multipliers do not depend on the segments
+    once found (the same RK4 steps are chained); which orbit Newton reaches from a distant start
+    can (studies/stability.nearest_orbits tries SEGMENTS too where it lands far)."""
+    return 25 if aero == "full" else EVERY_STEP
 
 
 def rigid_body_rates(x, a, g, trim):
@@ -132,13 +132,19 @@ def hover_system(model, aero: str = "linearized") -> PeriodicSystem:
     _check_aero(aero)
     k = model.flyer.kinematics
     field = _Field([model], aero, batched=False)
-    return PeriodicSystem(rhs=field.rhs, period=k.period, state_names=STATE_NAMES,
+    return PeriodicSystem(rhs=field.split_rhs(), period=k.period, state_names=STATE_NAMES,
                           breakpoints=tuple(k.breakpoints()), name=f"hover:{model.flyer.name}:{model.name}:{aero}",
                           sampler_factory=Samplers(field.sampler, field.variational), angles=(3,),
                           segments=hover_segments(aero))
 
 
-def hover_batch_system(models, aero: str = "linearized", *, series=None) -> PeriodicSystem:
+def load_table_grid(period: float, breakpoints) -> CycleGrid:
+    """The Gauss grid (TABLE_NODES per smooth piece, at least TABLE_SEGMENTS pieces) on which the
+    linearized field tabulates g0 and G for the integrators (interpolated to their stage times)."""
+    return CycleGrid.build(period, breakpoints, TABLE_NODES, TABLE_SEGMENTS)
+
+
+def hover_batch_system(models, aero: str = "linearized", *, series=None, table_series=None) -> PeriodicSystem:
     """B flyers as one system in phase time s = t / T_b (period 1; module docstring).
 
     Parameters
@@ -150,6 +156,9 @@ def hover_batch_system(models, aero: str = "linearized", *, series=None) -> Peri
     series : tuple, optional
         (phases, g0, G) from ``batch_derivative_series`` of the same models, already computed by
         the caller; the linearized field then uses it at those phases.
+    table_series : tuple, optional
+        (g0, G) of the same models on ``load_table_grid(1, phases)``, already computed by the
+        caller (e.g. in one call with ``series``): the integrators' load tables.
 
     Returns
     -------
@@ -169,7 +178,9 @@ def hover_batch_system(models, aero: str = "linearized", *, series=None) -> Peri
         t, g0, G = series
         t = np.asarray(t, dtype=float)
         field._cache[(t.shape, t.tobytes())] = (g0, G)
-    return PeriodicSystem(rhs=field.rhs, period=1.0, state_names=STATE_NAMES, breakpoints=exact,
+    if table_series is not None:
+        field.set_table_series(*table_series)
+    return PeriodicSystem(rhs=field.split_rhs(), period=1.0, state_names=STATE_NAMES, breakpoints=exact,
                           name=f"hover batch of {len(models)}:{aero}",
                           sampler_factory=Samplers(field.sampler, field.variational),
                           batch=len(models), time_scale=field.periods, angles=(3,),
@@ -262,17 +273,67 @@ class _Field:
         t = np.asarray(t, dtype=float)
         xb = x.reshape((len(self.g), -1, x.shape[-1]))[:, :, None, :]            # (B, R, 1, 4)
         if self.aero == "linearized":
-            key = (t.shape, t.tobytes())
-            if key not in self._cache:
-                self._cache.clear()
-                self._cache[key] = self._series(t)
-            g0, G = self._cache[key]                                              # (B, nt, 3), (B, nt, 3, 3)
+            g0, G = self._series_at(t)                                            # (B, nt, 3), (B, nt, 3, 3)
             a = g0[:, None] + np.einsum("btij,brj->brti", G, xb[:, :, 0, :3])    # (B, R, nt, 3)
         else:
             chi = xb[:, :, 0, :] + self.chi0[:, None, :]
             loads = self.loads.loads(chi, t) if self.batched else tuple(v[None] for v in self.loads.loads(chi[0], t))
             a = np.stack(loads, axis=-1) * self.per_unit[:, None, None, :]        # (B, R, nt, 3)
         return self._rates(xb, a).reshape(x.shape[:-1] + (t.size, 4))
+
+    def split_rhs(self):
+        """The rhs, as a SplitField with its parts where the loads are linearized."""
+        return SplitField(self.rhs, self.forcing, self.nonlinear) if self.aero == "linearized" else self.rhs
+
+    def set_table_series(self, g0, G):
+        """The load tables g0 (B, nt, 3), G (B, nt, 3, 3) on load_table_grid(period, breakpoints)."""
+        grid = load_table_grid(self.period, self.breakpoints)
+        self._nodes = (grid, np.moveaxis(g0, 0, 1), np.moveaxis(G, 0, 1))               # nodes first
+
+    def _series_at(self, t):
+        """g0 (B, nt, 3) and G (B, nt, 3, 3) at the times t (the last set kept)."""
+        key = (t.shape, t.tobytes())
+        if key not in self._cache:
+            self._cache.clear()
+            self._cache[key] = self._series(t)
+        return self._cache[key]
+
+    # ------------------------------------------------------------------ the field's parts (SplitField)
+    def forcing(self, t):
+        """c (B, nt, 4) and L (B, nt, 4, 4) of F = c(t) + L(t) x + N(x) with the loads linearized
+        at the trim state: c = s (g0, 0), L = s [[G, 0], [0, 0]] (s: the time scale)."""
+        g0, G = self._series_at(np.asarray(t, dtype=float))
+        s = self.scale[:, None, None] if self.batched else 1.0
+        c = np.zeros(g0.shape[:2] + (4,))
+        c[..., :3] = s * g0
+        L = np.zeros(G.shape[:2] + (4, 4))
+        L[..., :3, :3] = s[..., None] * G if self.batched else G
+        return c, L
+
+    def nonlinear(self, x):
+        """N (B, 4), dN/dx (B, 4, 4), d2N/dx2 (B, 4, 4, 4) at deviations x (B, 4): the rigid body of
+        seed 000 eq. 1 at chi0 + x, N = s (-q (w0 + w) - g sin(theta0 + theta), q (u0 + u) + g
+        cos(theta0 + theta), 0, q)."""
+        x = np.asarray(x, dtype=float)
+        s = self.scale if self.batched else np.ones(len(self.g))
+        gs = self.g * s
+        u, w, q, th = (self.chi0[:, i] + x[:, i] if i != 2 else x[:, 2] for i in range(4))
+        sin, cos = np.sin(th), np.cos(th)
+        B = len(x)
+        N = np.zeros((B, 4))
+        N[:, 0] = -s * q * w - gs * sin
+        N[:, 1] = s * q * u + gs * cos
+        N[:, 3] = s * q
+        D = np.zeros((B, 4, 4))
+        D[:, 0, 1], D[:, 0, 2], D[:, 0, 3] = -s * q, -s * w, -gs * cos
+        D[:, 1, 0], D[:, 1, 2], D[:, 1, 3] = s * q, s * u, -gs * sin
+        D[:, 3, 2] = s
+        H = np.zeros((B, 4, 4, 4))
+        H[:, 0, 1, 2] = H[:, 0, 2, 1] = -s
+        H[:, 0, 3, 3] = gs * sin
+        H[:, 1, 0, 2] = H[:, 1, 2, 0] = s
+        H[:, 1, 3, 3] = -gs * cos
+        return N, D, H
 
     # ------------------------------------------------------------------ integrator samplers
     def sampler(self, times):
@@ -294,9 +355,8 @@ class _Field:
         evaluation to ~1e-14 relative); g0 and G in one interpolation, cached per set of times
         (shared by the sampler and the variational sampler)."""
         if self._nodes is None:
-            grid = CycleGrid.build(self.period, self.breakpoints, TABLE_NODES, TABLE_SEGMENTS)
-            g0, G = self._series(grid.t)
-            self._nodes = (grid, np.moveaxis(g0, 0, 1), np.moveaxis(G, 0, 1))       # nodes first
+            grid = load_table_grid(self.period, self.breakpoints)
+            self.set_table_series(*self._series(grid.t))
         key = (times.shape, times.tobytes())
         if key not in self._interpolated:
             if len(self._interpolated) >= 4:

@@ -17,6 +17,35 @@ from typing import Callable
 
 import numpy as np
 
+EVERY_STEP = "every step"     # PeriodicSystem.segments: every RK4 step of the period is a shooting node
+
+
+@dataclass(frozen=True, eq=False)
+class SplitField:
+    """A field F(x, t) = c(t) + L(t) x + N(x) whose time dependence lies in a term affine in the
+    state, given as PeriodicSystem.rhs with its parts: averaging then takes its period integrals
+    once and evaluates Lambda_1, Lambda_2 and their Jacobians in closed form (analysis.averaging).
+    It belongs to the rhs, so replacing the rhs drops it.
+
+    Parameters
+    ----------
+    rhs : callable
+        The field, as PeriodicSystem.rhs.
+    forcing : callable
+        ``forcing(t)`` -> c (B, nt, n), L (B, nt, n, n) at times t (nt,) [system time] (B = 1 for
+        a system without a batch).
+    nonlinear : callable
+        ``nonlinear(x)`` -> N (B, n), dN/dx (B, n, n), d2N/dx2 (B, n, n, n) at states x (B, n).
+    """
+
+    rhs: Callable
+    forcing: Callable
+    nonlinear: Callable
+    cache: dict = field(default_factory=dict, repr=False)      # period integrals per grid (averaging)
+
+    def __call__(self, x, t):
+        return self.rhs(x, t)
+
 
 @dataclass(frozen=True)
 class Samplers:
@@ -68,8 +97,9 @@ class PeriodicSystem:
         States that enter F only through sin and cos (defined modulo 2 pi).
     time_scale : float or numpy.ndarray
         Seconds per unit of system time (per batch member): rates are divided by it.
-    segments : int, optional
-        Shooting segments for Floquet analysis (None: its default).
+    segments : int or str, optional
+        Shooting segments for Floquet analysis (None: its default; EVERY_STEP: every RK4 step is a
+        shooting node, so that a Newton iteration is one batched RK4 step).
     """
 
     rhs: Callable[[np.ndarray, np.ndarray], np.ndarray]
@@ -81,8 +111,8 @@ class PeriodicSystem:
     batch: int | None = None              # B systems stacked: states carry a leading batch axis
     angles: tuple[int, ...] = ()          # states that enter F only through sin/cos (defined modulo 2 pi)
     time_scale: np.ndarray | float = 1.0  # seconds per unit of the system's time (per batch member)
-    segments: int | None = None           # shooting segments for Floquet (None: its default); more where a
-                                          # sampler call is costly, since the segments run side by side
+    segments: int | str | None = None     # shooting segments for Floquet (None: its default; EVERY_STEP: one
+                                          # per RK4 step); segments run side by side
 
     def sampler(self, times) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
         """The field at fixed stage times, for fixed-step integrators.
@@ -106,6 +136,11 @@ class PeriodicSystem:
         def f(x, k):
             return np.stack([self.rhs(x[s], times[ks:ks + 1])[..., 0, :] for s, ks in enumerate(k)])
         return f
+
+    @property
+    def split(self) -> SplitField | None:
+        """The field's parts F = c(t) + L(t) x + N(x) where the rhs is a `SplitField`, else None."""
+        return self.rhs if isinstance(self.rhs, SplitField) else None
 
     def variational(self, times) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
         """The field and its Jacobian at fixed stage times, in real arithmetic (or None).

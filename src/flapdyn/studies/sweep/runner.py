@@ -735,14 +735,19 @@ def connect_client(scheduler=None, workers: int | None = None):
 # in a plain process (measured on the 2-core machine, docs/sweeps.md). These values are where the
 # adaptive threshold ends up in a plain process (mmap threshold 32 MiB, trim twice that).
 WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHOLD_": str(64 * 2**20)}
+# The worker's statistical profiler (a stack sample of the task thread every 10 ms, for the
+# dashboard's profile page) and the event loop's 20 ms health tick take the GIL from the task:
+# without them a task of 512 averaged points ran 5-10 % faster on the 2-core machine (docs/sweeps.md).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s"}
 
 
 def start_local_cluster(n_workers: int | None = None, **kwargs):
     """A dask LocalCluster set up for sweeps; close it when done.
 
     ``n_workers`` processes with one thread each, no fixed dashboard port, quiet logs, worker
-    malloc settings that do not slow NumPy down (WORKER_MALLOC), and SIGINT ignored in the
-    workers (Ctrl-C goes to this process, which closes the cluster).
+    malloc settings that do not slow NumPy down (WORKER_MALLOC), no worker profiler and a slow
+    event-loop tick (WORKER_CONFIG), and SIGINT ignored in the workers (Ctrl-C goes to this
+    process, which closes the cluster).
 
     Parameters
     ----------
@@ -771,7 +776,7 @@ def start_local_cluster(n_workers: int | None = None, **kwargs):
     if threading.current_thread() is threading.main_thread():
         restore = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": env, **WORKER_CONFIG}):
             cluster = LocalCluster(**options)
     finally:
         if restore is not None:
