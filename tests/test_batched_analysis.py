@@ -100,3 +100,28 @@ def test_trim_batch_for_amplitude_and_frequency(variable):
     for f, got in zip(flyers, trim_batch(flyers, "sftc", variable)):
         want = trim(f, "sftc", variable, sensitivity=False)
         assert got.success and abs(got.values[variable] / want.values[variable] - 1) < 1e-12
+
+
+def test_trim_batch_with_its_derivative_series_serves_the_averaged_analysis():
+    """trim_batch(linearize=True) takes the exact scaling-law guess's mean loads from its derivative
+    series and keeps the series: the same trims, the series of the trimmed model on its own
+    quadrature, and the same averaged analysis as computing the series afresh."""
+    from flapdyn.aero.linearization import derivative_series
+    from flapdyn.studies.stability import StabilityOptions, evaluate_stability
+
+    flyers = [load_flyer("hawkmoth", {"kinematics.frequency": f, "body.hinge_chord_fraction": h})
+              for f, h in ((26.3, 0.3), (30.0, 0.6), (45.0, 0.1))]
+    fused, plain = trim_batch(flyers, linearize=True), trim_batch(flyers)
+    for a, b in zip(fused, plain):
+        assert a.success and b.success and a.series is not None and b.series is None
+        assert a.values["alpha"] == b.values["alpha"]
+        np.testing.assert_allclose(a.mean_loads, b.mean_loads, rtol=1e-12, atol=1e-15)
+        g0, G = derivative_series(a.model, a.model.flyer.kinematics.cycle_quadrature()[0])
+        assert np.array_equal(a.series[0], g0) and np.array_equal(a.series[1], G)
+    options = StabilityOptions(level="averaged")
+    given = evaluate_stability([r.model for r in fused], options, [r.series for r in fused])
+    fresh = evaluate_stability([r.model for r in plain], options)
+    for d, e in zip(given.derivatives, fresh.derivatives):
+        np.testing.assert_allclose(d.mean, e.mean, rtol=1e-12, atol=1e-12 * np.abs(e.mean).max())
+    np.testing.assert_allclose(given.first_order, fresh.first_order, rtol=1e-12,
+                               atol=1e-12 * np.abs(fresh.first_order).max())

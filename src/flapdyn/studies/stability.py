@@ -379,7 +379,7 @@ def stability_report(model, *, third_order: bool = False, steps: int = STEPS_PER
     return evaluate_stability([model], options).report(0)
 
 
-def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -> StabilityBatch:
+def evaluate_stability(models, options: StabilityOptions = StabilityOptions(), series=None) -> StabilityBatch:
     """Every stability method for B trimmed flyers at once, as array code over the batch.
 
     Parameters
@@ -388,6 +388,9 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
         Members sharing their breakpoint phases.
     options : StabilityOptions
         Level, loads, steps, third order, equilibrium search.
+    series : sequence, optional
+        Per member, (g0, G) on its cycle quadrature already computed (TrimResult.series of
+        ``trim_batch(..., linearize=True)``), or None where it is to be computed.
 
     Returns
     -------
@@ -401,10 +404,10 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions()) -
     """
     models = tuple(as_load_model(m) for m in models)
     flyers = [m.flyer for m in models]
-    shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
-    phases = shared_breakpoint_phases(flyers)
+    phases = shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
     tables = options.level != "averaged" and options.aero == "linearized"       # the integrators' load tables
-    derivs, quadrature, tables = _derivatives_and_series(models, load_table_grid(1.0, phases).t if tables else None)
+    derivs, quadrature, tables = _derivatives_and_series(models, load_table_grid(1.0, phases).t if tables else None,
+                                                         series)
     A1 = np.stack([averaged_matrix(d) for d in derivs])
     where = "hover" if all(f.flight.hover for f in flyers) else "trim"
     scales = np.array([_scales(f) for f in flyers])
@@ -451,14 +454,22 @@ def _derivatives(models) -> tuple[StabilityDerivatives, ...]:
     return _derivatives_and_series(models)[0]
 
 
-def _derivatives_and_series(models, extra=None):
+def _derivatives_and_series(models, extra=None, given=None):
     """(_derivatives, (phases (nt,), g0 (B, nt, 3), G (B, nt, 3, 3)), extra series): the series on
     the quadrature as well, which the time-periodic system reuses where its grid has the same nodes
     (the hover quadrature and the system's 24-node grid agree to round-off), and (g0, G) at the
-    ``extra`` phases (None: none), from the same call of the load model."""
+    ``extra`` phases (None: none), from the same call of the load model. ``given``: per member,
+    its (g0, G) on the quadrature already computed, or None (evaluate_stability)."""
     t0, w = models[0].flyer.kinematics.cycle_quadrature()
     phase = t0 / models[0].flyer.kinematics.period
     nq = len(phase)
+    if given is not None and extra is None and all(v is not None for v in given):
+        g0, G = np.stack([v[0] for v in given]), np.stack([v[1] for v in given])
+        # each on its member's own quadrature (trim_batch): its own nodes and weights, as one
+        # flyer's complex_step_derivatives (the phases agree with the first member's to round-off)
+        derivs = tuple(StabilityDerivatives(m.flyer, *m.flyer.kinematics.cycle_quadrature(), g0[b], G[b])
+                       for b, m in enumerate(models))
+        return derivs, (phase, g0, G), None
     g0, G = batch_derivative_series(models, phase if extra is None else np.concatenate([phase, extra]))
     rest = None if extra is None else (g0[:, nq:], G[:, nq:])
     g0, G = g0[:, :nq], G[:, :nq]

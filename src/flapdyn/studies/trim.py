@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
+from flapdyn.aero.linearization import derivative_series
 from flapdyn.aero.loads import LoadModel, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
@@ -75,6 +76,10 @@ class TrimResult:
         The solved variables' values before the trim [SI].
     model : LoadModel or None
         The load model, bound to the trimmed flyer.
+    series : tuple or None
+        (g0 (nt, 3), G (nt, 3, 3)) of the load model at the trim state on the flyer's cycle
+        quadrature (aero.linearization.derivative_series), where :func:`trim_batch` computed them
+        with the trim (``linearize=True``); None otherwise.
     """
 
     flyer: Flyer
@@ -89,6 +94,7 @@ class TrimResult:
     info: dict = field(default_factory=dict)     # for a failed trim: shortfall, minimum_frequency
     initial: dict = field(default_factory=dict)  # the solved variables' values before the trim (SI)
     model: LoadModel | None = None               # the load model, bound to the trimmed flyer
+    series: tuple | None = field(default=None, repr=False, compare=False)   # (g0, G) on the cycle quadrature
 
     @property
     def lift_to_weight(self) -> float:
@@ -629,7 +635,7 @@ def _density_sensitivity(result: TrimResult, method: str, top45: float | None = 
     return {"per_percent_air_density": out}
 
 
-def trim_batch(subjects, method: str | None = None, solve_for=None) -> list:
+def trim_batch(subjects, method: str | None = None, solve_for=None, *, linearize: bool = False) -> list:
     """:func:`trim` (without the density sensitivity) of many flyers at once.
 
     The symmetric trims solve their lift balances together (SciPy's vectorized Chandrupatla root
@@ -645,6 +651,11 @@ def trim_batch(subjects, method: str | None = None, solve_for=None) -> list:
         Trim method; default each flyer file's own.
     solve_for : str or sequence of str, optional
         Variable name(s); default each flyer file's own.
+    linearize : bool
+        Where a symmetric trim's scaling-law guess balances (constant pitch, or the frequency), take
+        its mean loads from the derivative series at the guess (complex step on the cycle
+        quadrature) instead of a plain evaluation, and keep the series (TrimResult.series) for the
+        stability analysis that follows: one load evaluation fewer per flyer.
 
     Returns
     -------
@@ -678,14 +689,15 @@ def trim_batch(subjects, method: str | None = None, solve_for=None) -> list:
         except InputError as exc:
             out[i] = exc
     for (name, _), (quadrature, idx) in groups.items():
-        for i, result in zip(idx, _sftc_batch([models[i] for i in idx], name, quadrature)):
+        for i, result in zip(idx, _sftc_batch([models[i] for i in idx], name, quadrature, linearize)):
             out[i] = result
     return out
 
 
-def _sftc_batch(models, name: str, quadrature) -> list:
+def _sftc_batch(models, name: str, quadrature, linearize: bool = False) -> list:
     """Symmetric trims of flyers that share their quadrature phases (the solved variable does
-    not move them: alpha, amplitude and frequency keep the breakpoint phases)."""
+    not move them: alpha, amplitude and frequency keep the breakpoint phases); ``linearize``: the
+    guess's loads from its derivative series (trim_batch)."""
     from scipy.optimize.elementwise import find_root
 
     flyers = [m.flyer for m in models]
@@ -721,11 +733,17 @@ def _sftc_batch(models, name: str, quadrature) -> list:
     # Where the scaling law is exact (constant pitch, or the frequency) the guess balances already:
     # accept it when the lift is within GUESS_TOL of the weight, else bracket it for the root finder.
     trial = [_with(models[i], name, float(guess[i])) for i in members]
-    loads = batch_mean_loads(trial, quadrature=quadrature) if trial else np.empty((0, 3))
+    if linearize and trial:
+        loads, series = _linearized_mean_loads(trial)
+    else:
+        loads = batch_mean_loads(trial, quadrature=quadrature) if trial else np.empty((0, 3))
+        series = [None] * len(trial)
     up = np.array([earth_components(m.flyer, X, Z)[1] for m, (X, Z, _) in zip(trial, loads)])
     exact = np.abs(up - W[members]) <= GUESS_TOL * W[members]
-    for i, f, mean in zip(members[exact], np.asarray(trial, dtype=object)[exact], loads[exact]):
-        results[i] = _sftc_result(f, name, float(guess[i]), tuple(map(float, mean)), float(x0[i]))
+    for k in np.flatnonzero(exact):
+        results[members[k]] = replace(_sftc_result(trial[k], name, float(guess[members[k]]),
+                                                   tuple(map(float, loads[k])), float(x0[members[k]])),
+                                      series=series[k])
     members = members[~exact]
     tight = (np.clip(guess * (1 - 1e-7), lo, hi), np.clip(guess * (1 + 1e-7), lo, hi))
     for bracket in (tight, (lo, hi)):       # the guess's neighbourhood first, the whole range where it fails
@@ -743,6 +761,20 @@ def _sftc_batch(models, name: str, quadrature) -> list:
         if r is None:              # no bracket: the one-flyer path finds the reason
             results[i] = trim(models[i], "sftc", (name,), sensitivity=False)
     return results
+
+
+def _linearized_mean_loads(models) -> tuple[np.ndarray, list]:
+    """Mean loads (M, 3) [N, N, N m] of the models at their trim states from their derivative
+    series on each flyer's own cycle quadrature (the one its stability analysis uses), and the
+    series (g0, G) per model."""
+    loads, series = np.empty((len(models), 3)), []
+    for i, m in enumerate(models):
+        t, w = m.flyer.kinematics.cycle_quadrature()
+        g0, G = derivative_series(m, t)
+        body = m.flyer.body
+        loads[i] = (w @ g0) * (body.mass, body.mass, body.pitch_inertia)
+        series.append((g0, G))
+    return loads, series
 
 
 def _sftc_result(trimmed: LoadModel, name: str, x: float, loads, initial: float) -> TrimResult:

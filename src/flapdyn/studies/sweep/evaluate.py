@@ -56,19 +56,21 @@ def evaluate_points(template, assignments: dict, options: SweepOptions) -> dict[
         except InputError as exc:
             out["status"][i], out["reason"][i] = 2, str(exc)[:200]
     idx = list(models)
-    trimmed = {}
-    for i, result in zip(idx, trim_batch([models[i] for i in idx], options.trim, options.trim_for)):
+    trimmed, series = {}, {}
+    linearize = options.level == "averaged"      # the trim's own derivative series serve the averaging
+    for i, result in zip(idx, trim_batch([models[i] for i in idx], options.trim, options.trim_for,
+                                         linearize=linearize)):
         if isinstance(result, InputError):
             out["status"][i], out["reason"][i] = 2, str(result)[:200]
             continue
         for name, value in trim_outputs(result).items():
             out[name][i] = value
         if result.success or result.method == "none":
-            trimmed[i] = result.model
+            trimmed[i], series[i] = result.model, result.series
         else:
             out["status"][i], out["reason"][i] = 1, (result.reason or "not trimmed")[:200]
     for members in _phase_groups(trimmed).values():
-        _analyse_group(out, members, trimmed, options)
+        _analyse_group(out, members, trimmed, options, series)
     return out
 
 
@@ -81,11 +83,13 @@ def _phase_groups(models: dict) -> dict:
     return groups
 
 
-def _analyse_group(out, members, models, options: SweepOptions) -> None:
-    """One stability batch for the group; where it fails numerically, its points one by one, so
-    that only the culprit is marked."""
+def _analyse_group(out, members, models, options: SweepOptions, series) -> None:
+    """One stability batch for the group (with the derivative series the trims computed, where
+    they did); where it fails numerically, its points one by one, so that only the culprit is
+    marked."""
     try:
-        _store(out, members, evaluate_stability([models[i] for i in members], options.stability()))
+        _store(out, members, evaluate_stability([models[i] for i in members], options.stability(),
+                                                [series[i] for i in members]))
         return
     except (FAILURES + (InputError,)) as exc:
         if len(members) == 1:
