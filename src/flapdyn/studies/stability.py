@@ -35,6 +35,7 @@ from flapdyn.numerics.cycle_grid import CycleGrid
 from flapdyn.studies.averaged import averaged_matrix
 from flapdyn.studies.derivatives import StabilityDerivatives
 from flapdyn.systems.hover import STATE_NAMES, hover_batch_system, load_table_grid, shared_breakpoint_phases
+from flapdyn.systems.periodic import EVERY_STEP
 
 # What NumPy and SciPy raise when a computation cannot go on (an overflow, a NaN in a solver); an
 # InputError is a ValueError too: catch it first, it is the user's mistake, not the numerics'.
@@ -525,23 +526,29 @@ def _distance(orbit: FloquetResult, scales) -> np.ndarray:
     return np.where(_answered(orbit) & np.isfinite(d), d, math.inf)
 
 
-# after plain Newton on the system's own segments (every RK4 step for the linearized loads): the
-# further attempts (segments, damped) for members whose orbit lies far from the trim state
-ORBIT_ATTEMPTS = ((None, True), (SEGMENTS, False), (SEGMENTS, True))
 DAMPED_NOTE = "found by damped Newton (plain Newton landed farther from the trim state)"
+
+
+def orbit_attempts(own) -> tuple:
+    """After plain Newton on the system's own segments ``own``: the further (segments, damped)
+    attempts for members whose orbit lies far from the trim state. Every RK4 step and SEGMENTS
+    segments are both tried, plain and damped, whichever the system starts with, so that one flyer
+    (every step) and a study's batch (SEGMENTS) choose among the same orbits."""
+    other = SEGMENTS if own == EVERY_STEP else EVERY_STEP
+    return ((own, True), (other, False), (other, True))
 
 
 def nearest_orbits(models, system, options: StabilityOptions, scales) -> FloquetResult:
     """The periodic orbits (a batched FloquetResult) nearest the trim state that Newton shooting
-    finds from it. Plain Newton on the segments of ``system`` (the hover batch of ``models``; every
-    RK4 step for the linearized loads) first; members where it fails or lands far from the trim
-    (more than ORBIT_SPEED_LIMIT of U_ref or ORBIT_TILT_LIMIT_DEG in pitch, as in forward flight,
-    where the forcing can pull Newton towards a distant orbit) are shot again by the further
-    ORBIT_ATTEMPTS (damped Newton, and both on SEGMENTS segments, whose iterates run differently),
-    each keeping the orbit nearer the trim state."""
+    finds from it. Plain Newton on the segments of ``system`` (the hover batch of ``models``) first;
+    members where it fails or lands far from the trim (more than ORBIT_SPEED_LIMIT of U_ref or
+    ORBIT_TILT_LIMIT_DEG in pitch, as in forward flight, where the forcing can pull Newton towards
+    a distant orbit) are shot again by the further `orbit_attempts` (damped Newton, and both on
+    the other segmentation, whose iterates run differently), keeping the orbit nearer the trim
+    state each time."""
     limit = min(ORBIT_SPEED_LIMIT, math.radians(ORBIT_TILT_LIMIT_DEG))
     orbit = periodic_orbit(system, steps=options.steps)
-    for segments, damped in ORBIT_ATTEMPTS:
+    for segments, damped in orbit_attempts(system.segments):
         far = np.flatnonzero(_distance(orbit, scales) > limit)
         if not far.size:
             return orbit

@@ -42,17 +42,24 @@ TABLE_SEGMENTS = 4
 AERO_FORMS = ("linearized", "full")
 
 
-def hover_segments(aero: str) -> int | str:
+SEGMENTS_FOR_BATCHES = 10   # shooting segments of a linearized batch of several flyers (hover_segments)
+
+
+def hover_segments(aero: str, batch: int = 1) -> int | str:
     """Shooting segments for Floquet (PeriodicSystem.segments) for ``aero`` ("linearized" or
-    "full"); returns an int or EVERY_STEP. Measured on the hawkmoth, one core.
-    Segments run side by side, so more of them mean fewer, larger array calls. The linearized
-    field's stage is a few small array calls, so every RK4 step is a shooting node (a Newton
-    iteration is one batched RK4 step: 0.4 ms against 2.1 ms on 10 segments). A full-loads stage
-    is a blade-element call on every state, whose cost grows with its size: 25 segments halve the
-    time of 10 (50 are slower again). The orbit and its multipliers do not depend on the segments
-    once found (the same RK4 steps are chained); which orbit Newton reaches from a distant start
-    can (studies/stability.nearest_orbits tries SEGMENTS too where it lands far)."""
-    return 25 if aero == "full" else EVERY_STEP
+    "full") and a batch of ``batch`` flyers; returns an int or EVERY_STEP. Measured on the
+    hawkmoth, one core. Segments run side by side, so more of them mean fewer, larger array calls.
+    The linearized field's stage is a few small array calls, so for one flyer every RK4 step is a
+    shooting node (a Newton iteration is one batched RK4 step: 0.4 ms against 2.1 ms on 10
+    segments); a study's batch of 64 keeps 10 segments, whose arrays stay in cache (on every step
+    a stage's (200, 64, 5, 5) arrays take 5 ms). A full-loads stage is a blade-element call on
+    every state, whose cost grows with its size: 25 segments halve the time of 10 (50 are slower
+    again). The orbit and its multipliers do not depend on the segments once found (the same RK4
+    steps are chained); which orbit Newton reaches from a distant start can
+    (studies/stability.nearest_orbits therefore tries both where it lands far)."""
+    if aero == "full":
+        return 25
+    return EVERY_STEP if batch == 1 else SEGMENTS_FOR_BATCHES
 
 
 def rigid_body_rates(x, a, g, trim):
@@ -184,7 +191,7 @@ def hover_batch_system(models, aero: str = "linearized", *, series=None, table_s
                           name=f"hover batch of {len(models)}:{aero}",
                           sampler_factory=Samplers(field.sampler, field.variational),
                           batch=len(models), time_scale=field.periods, angles=(3,),
-                          segments=hover_segments(aero))
+                          segments=hover_segments(aero, len(models)))
 
 
 def shared_breakpoint_phases(flyers) -> tuple:
