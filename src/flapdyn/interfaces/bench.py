@@ -237,11 +237,15 @@ class _SweepCase:
 
     def client(self, workers: int):
         if workers not in self.clusters:
+            import logging
+
             from distributed import Client
 
             from flapdyn.studies.sweep.runner import start_local_cluster
 
-            cluster = start_local_cluster(workers)
+            # workers log nothing below CRITICAL: a worker's heartbeat racing the scheduler's close
+            # at the end of a case is not the bench's output
+            cluster = start_local_cluster(workers, silence_logs=logging.CRITICAL)
             self.clusters[workers] = (cluster, Client(cluster, set_as_default=False))
         return self.clusters[workers][1]
 
