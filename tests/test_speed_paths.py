@@ -237,3 +237,29 @@ def test_load_tables_given_by_the_report_equal_the_systems_own(hawkmoth_trimmed)
     given = hover_batch_system([hawkmoth_trimmed], table_series=batch_derivative_series([hawkmoth_trimmed], table))
     own = hover_batch_system([hawkmoth_trimmed])
     assert np.array_equal(floquet.linear_floquet(given).monodromy, floquet.linear_floquet(own).monodromy)
+
+
+def test_condensed_cyclic_solve_falls_back_to_dense_for_a_strongly_unstable_member():
+    """Condensing loses accuracy as eps |M|: for a member with a multiplier of e^60 over the period
+    the condensed step is solved densely instead, so both members' steps satisfy the cyclic system
+    (checked against the dense block solve)."""
+    rng = np.random.default_rng(7)
+    S, n = 200, 4
+    growth = np.diag([np.exp(60.0 / S), 1.0, np.exp(-1.0 / S), 1.0])
+    sens = np.stack([np.broadcast_to(np.eye(n), (S, n, n)) + 0.01 * rng.normal(size=(S, n, n)),
+                     np.broadcast_to(growth, (S, n, n)) + 0.01 * rng.normal(size=(S, n, n))], axis=1)
+    r = rng.normal(size=(S, 2, n))
+    dX, ok = floquet._solve_cyclic(sens, r)
+    ref, ok_ref = floquet._dense_cyclic(sens, r)
+    assert ok.all() and ok_ref.all()
+    np.testing.assert_allclose(dX, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+
+
+def test_interpolation_matrices_follow_the_shape_of_the_times():
+    grid = CycleGrid.build(1.0, (0.0, 0.5), 8, 2)
+    times = np.array([[0.1, 0.6], [0.3, 0.9]])
+    L, idx = grid.interpolation(times)
+    assert L.shape == (2, 2, 8) and idx.shape == (2, 2) and not L.flags.writeable
+    f = np.cos(2 * np.pi * grid.t)
+    got = np.einsum("...j,...j->...", L, f.reshape(2, 8)[idx])
+    assert np.allclose(got, np.cos(2 * np.pi * times), atol=1e-6)

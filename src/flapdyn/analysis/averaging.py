@@ -12,7 +12,11 @@ The running integrals start at t = 0, the system's own time origin, so Lambda_2 
 the Floquet multipliers) depend on that origin.
 
 First derivatives of F are exact (complex step, h = 1e-30); second derivatives, needed for the
-Jacobian of Lambda_2 and for Lambda_3, are central differences of the exact Jacobian.
+Jacobian of Lambda_2 and for Lambda_3, are central differences of the exact Jacobian. A field given
+as F = c(t) + L(t) x + N(x) (systems.periodic.SplitField: the hover system with its loads
+linearized) has Lambda_1, Lambda_2 and their Jacobians in closed form from period integrals of c
+and L taken once, with the exact second derivatives of N (_split_terms); Lambda_3 takes the
+general path.
 """
 
 from __future__ import annotations
@@ -169,7 +173,8 @@ def averaging_terms(system: PeriodicSystem, x, grid: CycleGrid | None = None, *,
     third : bool
         Also Lambda_3.
     jacobians : bool
-        Also d Lambda_2 / dx (it costs the second derivatives of the field).
+        Also d Lambda_2 / dx (it costs the second derivatives of the field; a SplitField gives it
+        always, at no cost).
 
     Returns
     -------

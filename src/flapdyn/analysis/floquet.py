@@ -228,11 +228,11 @@ def shooting_segments(system: PeriodicSystem, steps: int, segments: int | str | 
     return math.gcd(max(steps // 2, 1), wanted)
 
 
-def _linear_monodromy(system, x0, steps, segments=None) -> np.ndarray:
+def _linear_monodromy(system, x0, steps) -> np.ndarray:
     """Monodromy (B, n, n) of x' = A(t) x by the RK4 steps of the period: every step's propagator
     P_k = I + h/6 (K1 + 2 K2 + 2 K3 + K4) at once (K1 = A1, K2 = A2 (I + h/2 K1), ...: RK4 applied
     to the identity), then their product by pairs. The same matrix as stepping the identity through
-    the period, up to round-off; ``segments`` does not change it."""
+    the period, up to round-off."""
     bounds = step_bounds(system, steps)
     A = _jacobian_table(system, x0, stage_times(bounds))
     A1, A2, A3 = A[0::3], A[1::3], A[2::3]                             # (N, B, n, n)
@@ -247,7 +247,7 @@ def _linear_monodromy(system, x0, steps, segments=None) -> np.ndarray:
 
 
 def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD,
-                   segments: int | None = None, max_steps: int = MAX_STEPS) -> FloquetResult:
+                   segments: int | str | None = None, max_steps: int = MAX_STEPS) -> FloquetResult:
     """Floquet analysis of the linear periodic system x' = A(t) x about a fixed point.
 
     A(t) = dF/dx(x0, t) from the system's real variational sampler where it has one, else by
@@ -263,7 +263,7 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
         The fixed point (n,) or (B, n) [state units]; default 0 (the trim state of a hover system).
     steps : int
         RK4 steps per period to start with (even).
-    segments : int, optional
+    segments : int or str, optional
         Accepted for symmetry with `periodic_orbit`; the result does not depend on it.
     max_steps : int
         Largest number of steps per period.
@@ -285,14 +285,13 @@ def linear_floquet(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
     thesis, UC Irvine (seed 004).
     """
     x0 = _as_batch(system, x0)
-    segments = shooting_segments(system, steps, segments)
-    coarse = _eigvals(_linear_monodromy(system, x0, steps // 2, segments))
+    coarse = _eigvals(_linear_monodromy(system, x0, steps // 2))
     M = np.zeros((len(x0),) + (system.dimension,) * 2)
     change = np.full(len(x0), np.inf)
     used = np.zeros(len(x0), dtype=int)
     pending = np.ones(len(x0), dtype=bool)
     while True:
-        M_now = _linear_monodromy(system, x0, steps, segments)
+        M_now = _linear_monodromy(system, x0, steps)
         mu_now = _eigvals(M_now)
         change_now = _relative_change(coarse, mu_now)
         M[pending], change[pending], used[pending] = M_now[pending], change_now[pending], steps
@@ -323,7 +322,7 @@ def _shoot(system, starts, seg: Segments, f, record=False, variational=None):
     return ends, sens, (cut(np.stack(path)) if record else None)
 
 
-def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD, segments: int | None = None,
+def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIOD, segments: int | str | None = None,
                    tol: float = 1e-8, max_iter: int = 30, max_steps: int = MAX_STEPS, damped: bool = False) -> FloquetResult:
     """The periodic orbit x(t + T) = x(t) of the nonlinear system and its Floquet multipliers.
 
@@ -340,8 +339,9 @@ def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
         A state (n,) or (B, n) near the orbit at t = 0; default 0 (every segment starts at 0).
     steps : int
         RK4 steps per period to start with (even).
-    segments : int, optional
-        Shooting segments (default: the system's choice, else SEGMENTS).
+    segments : int or str, optional
+        Shooting segments, or EVERY_STEP (every RK4 step a node); default: the system's choice,
+        else SEGMENTS. The orbit found does not depend on it unless Newton starts far from it.
     tol : float
         Newton stops when its step is below tol (1 + |x|).
     max_iter : int
@@ -367,12 +367,13 @@ def periodic_orbit(system: PeriodicSystem, x0=None, steps: int = STEPS_PER_PERIO
     ----------
     Taha, Kiani, Hedrick & Greeter 2020, Sci. Robot. 5:eabb1502 (seed 001).
     """
-    segments = shooting_segments(system, steps, segments)
-    result, path = _shoot_orbit(system, _as_batch(system, x0), steps, segments, tol, max_iter, damped)
+    result, path = _shoot_orbit(system, _as_batch(system, x0), steps, shooting_segments(system, steps, segments),
+                                tol, max_iter, damped)
     retry = _needs_refinement(result)
     while retry.any() and 2 * steps <= max_steps:
         steps *= 2
-        again, path = _shoot_orbit(system, result.state0, steps, segments, tol, max_iter, damped, guess=path)
+        again, path = _shoot_orbit(system, result.state0, steps, shooting_segments(system, steps, segments), tol,
+                                   max_iter, damped, guess=path)
         result = _merge(result, again, retry)
         retry &= _needs_refinement(again)
     return _finish(_unbatch(system, result))
@@ -394,8 +395,8 @@ def _merge(old: FloquetResult, new: FloquetResult, take: np.ndarray) -> FloquetR
                    **fields)
 
 
-def _condensed_solve(lhs: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Solve lhs (B, n, n) d = rhs (B, n) per member; members with a singular or non-finite system
+def _solve_members(lhs: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solve lhs (B, m, m) d = rhs (B, m) per member; members with a singular or non-finite system
     get NaN and ok = False."""
     ok = np.isfinite(lhs).all(axis=(1, 2)) & np.isfinite(rhs).all(axis=1)
     out = np.full(rhs.shape, np.nan)
@@ -516,26 +517,54 @@ def _coarse_monodromy(system, orbit, seg: Segments, steps: int, segments: int) -
                                     variational=fv)[1])
 
 
+DENSE_CYCLIC = 128      # Newton systems of at most this many unknowns (S n) are solved densely
+CONDENSED_TOL = 1e-9    # a condensed step whose cyclic residual exceeds this (relative) is solved densely
+
+
 def _solve_cyclic(sens: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The Newton step dX (S, B, n) of multiple shooting: the cyclic system
-    dX_{s+1} = sens_s dX_s + r_s (s = 0..S-1, dX_S = dX_0), condensed. The affine maps
-    (sens_s, r_s), as (n + 1) x (n + 1) matrices [[sens_s, r_s], [0, 1]], are composed by an
-    inclusive prefix scan (log2 S batched products, no loop over the segments); the whole period's
-    map (M, c) gives (I - M) dX_0 = c, and dX_s follows from the prefix maps. Members whose
-    system is singular or not finite get NaN and ok = False."""
+    dX_{s+1} = sens_s dX_s + r_s (s = 0..S-1, dX_S = dX_0); members whose system is singular or
+    not finite get NaN and ok = False.
+
+    Up to DENSE_CYCLIC unknowns (10 or 25 segments) one dense solve of the (S n) system per
+    member. Above (every RK4 step a node) the system is condensed: the affine maps (sens_s, r_s),
+    as (n + 1) x (n + 1) matrices [[sens_s, r_s], [0, 1]], are composed by an inclusive prefix scan
+    (log2 S batched products, no loop over the segments); the whole period's map (M, c) gives
+    (I - M) dX_0 = c, and dX_s follows from the prefix maps. Condensing loses accuracy as eps |M|
+    (a strongly unstable member), so a member whose step leaves a cyclic residual above
+    CONDENSED_TOL (1 + |r|) is solved densely instead."""
     S, B, n, _ = sens.shape
+    if S * n <= DENSE_CYCLIC:
+        return _dense_cyclic(sens, r)
     E = np.zeros((S, B, n + 1, n + 1))
     E[..., :n, :n] = sens
     E[..., :n, n] = r
     E[..., n, n] = 1.0
-    with np.errstate(over="ignore", invalid="ignore"):        # a non-finite member is reported (ok = False)
+    with np.errstate(over="ignore", invalid="ignore"):        # checked below
         offset = 1
         while offset < S:                                       # E_s <- E_s ... E_0
             E[offset:] = E[offset:] @ E[:-offset]
             offset *= 2
-        d0, ok = _condensed_solve(np.eye(n) - E[-1, :, :n, :n], E[-1, :, :n, n])
+        d0, ok = _solve_members(np.eye(n) - E[-1, :, :n, :n], E[-1, :, :n, n])
         rest = (E[:-1, :, :n, :n] @ d0[None, ..., None])[..., 0] + E[:-1, :, :n, n]
-    return np.concatenate([d0[None], rest]), ok
+        dX = np.concatenate([d0[None], rest])
+        residual = np.abs((sens @ dX[..., None])[..., 0] + r - np.roll(dX, -1, axis=0)).max(axis=(0, 2))
+    bad = ok & ~(residual <= CONDENSED_TOL * (1.0 + np.abs(r).max(axis=(0, 2))))      # NaN counts as bad
+    if bad.any():
+        dX[:, bad], ok[bad] = _dense_cyclic(sens[:, bad], r[:, bad])
+    return dX, ok
+
+
+def _dense_cyclic(sens: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """_solve_cyclic as one dense solve of the (S n) system per member: blocks sens_s on the
+    diagonal and -I on the cyclic superdiagonal."""
+    S, B, n, _ = sens.shape
+    J = np.zeros((B, S, n, S, n))
+    s = np.arange(S)
+    J[:, s, :, s, :] = sens
+    J[:, s, :, (s + 1) % S, :] -= np.eye(n)
+    dX, ok = _solve_members(J.reshape(B, S * n, S * n), -np.moveaxis(r, 0, 1).reshape(B, -1))
+    return np.moveaxis(dX.reshape(B, S, n), 1, 0), ok
 
 
 def _states_at(path, times) -> np.ndarray:

@@ -115,11 +115,14 @@ class CycleGrid:
         """(L, idx): the degree p - 1 Legendre interpolant of each segment evaluated at ``times``
         (in [0, T]), so that f(times) ~ einsum("kj,kj...->k...", L, values.reshape(S, p, ...)[idx]).
         Spectrally accurate where f is analytic between the breakpoints (a time on a segment edge
-        takes the segment on its left, except t = 0)."""
-        return self._interpolation(times)[:2]
+        takes the segment on its left, except t = 0). L has shape times.shape + (p,), idx
+        times.shape; both are read-only (kept for the next grid with the same phases)."""
+        times = np.asarray(times, dtype=float)
+        L, idx, _ = self._interpolation(times)
+        return L.reshape(times.shape + (self.nodes_per_segment,)), idx.reshape(times.shape)
 
     def _interpolation(self, times):
-        times = np.ascontiguousarray(times, dtype=float)
+        times = np.ascontiguousarray(times, dtype=float).ravel()
         return _interpolation(self.edges.tobytes(), self.nodes_per_segment, times.tobytes())
 
     def interpolate(self, values: np.ndarray, times) -> np.ndarray:

@@ -531,9 +531,11 @@ DAMPED_NOTE = "found by damped Newton (plain Newton landed farther from the trim
 
 def orbit_attempts(own) -> tuple:
     """After plain Newton on the system's own segments ``own``: the further (segments, damped)
-    attempts for members whose orbit lies far from the trim state. Every RK4 step and SEGMENTS
-    segments are both tried, plain and damped, whichever the system starts with, so that one flyer
-    (every step) and a study's batch (SEGMENTS) choose among the same orbits."""
+    attempts for members whose orbit lies far from the trim state: damped Newton on ``own``, then
+    plain and damped Newton on the other segmentation (SEGMENTS after every RK4 step, every RK4
+    step after any count). Where the first attempt lands far, one flyer (every step) and a study's
+    batch (SEGMENTS) thus choose among the same four orbits; where it lands near, that orbit is
+    kept, and the two could differ only where two orbits lie within the limits of the trim state."""
     other = SEGMENTS if own == EVERY_STEP else EVERY_STEP
     return ((own, True), (other, False), (other, True))
 
@@ -545,7 +547,7 @@ def nearest_orbits(models, system, options: StabilityOptions, scales) -> Floquet
     ORBIT_TILT_LIMIT_DEG in pitch, as in forward flight, where the forcing can pull Newton towards
     a distant orbit) are shot again by the further `orbit_attempts` (damped Newton, and both on
     the other segmentation, whose iterates run differently), keeping the orbit nearer the trim
-    state each time."""
+    state each time (with the full loads the other segmentation is every RK4 step)."""
     limit = min(ORBIT_SPEED_LIMIT, math.radians(ORBIT_TILT_LIMIT_DEG))
     orbit = periodic_orbit(system, steps=options.steps)
     for segments, damped in orbit_attempts(system.segments):

@@ -296,6 +296,9 @@ class _Field:
         """The load tables g0 (B, nt, 3), G (B, nt, 3, 3) on load_table_grid(period, breakpoints)."""
         grid = load_table_grid(self.period, self.breakpoints)
         self._nodes = (grid, np.moveaxis(g0, 0, 1), np.moveaxis(G, 0, 1))               # nodes first
+        self._interpolated.clear()          # tables carried to stage times from the old nodes
+        self._tables.clear()
+        self._variational.clear()
 
     def _series_at(self, t):
         """g0 (B, nt, 3) and G (B, nt, 3, 3) at the times t (the last set kept)."""

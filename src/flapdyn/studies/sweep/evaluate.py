@@ -97,7 +97,7 @@ def _analyse_group(out, members, models, options: SweepOptions, series) -> None:
             return
     for i in members:
         try:
-            _store(out, [i], evaluate_stability([models[i]], options.stability()))
+            _store(out, [i], evaluate_stability([models[i]], options.stability(), [series[i]]))
         except (FAILURES + (InputError,)) as exc:
             out["status"][i], out["reason"][i] = _failure(exc)
 
