@@ -6,8 +6,8 @@ Integration: the breakpoint-aligned fixed-step RK4 of analysis.fixed_step. The p
 equal step counts that are integrated side by side as one batch, so a period costs N / S
 vectorized steps; the monodromy is the product of the segment matrices. With EVERY_STEP
 (PeriodicSystem.segments) each RK4 step is a segment: a Newton iteration is one batched step.
-Newton's cyclic linear system is condensed by a prefix scan of the segments' affine maps
-(_solve_cyclic), so its cost grows as S log S, not (S n)^3. For the orbit, the
+Newton's cyclic linear system is solved densely when small and, on every step, condensed by a
+prefix scan of the segments' affine maps (_solve_cyclic), whose cost grows as S log S, not (S n)^3. For the orbit, the
 segment sensitivities come from the system's real variational sampler (state and tangents
 integrated together, PeriodicSystem.variational) where it has one, else from the complex step of
 the flow (x + i h e_j) in the same batch; both give the exact Jacobian of the discrete RK4 flow.
