@@ -11,6 +11,7 @@ kinematics) is tabulated once and each stage is a few array operations.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -28,24 +29,33 @@ def step_bounds(system: PeriodicSystem, steps: int) -> np.ndarray:
     -------
     numpy.ndarray
         steps + 1 bounds over [0, T] [system time]; each smooth piece between breakpoints gets a
-        share of the steps in proportion to its length (at least one).
+        share of the steps in proportion to its length (at least one). Read-only: kept per
+        (period, breakpoints, steps) for the next analysis.
 
     Raises
     ------
     ValueError
         If there are fewer steps than smooth pieces.
     """
-    edges = CycleGrid.build(system.period, system.breakpoints, 1).edges
+    return _step_bounds(float(system.period), tuple(float(b) for b in system.breakpoints), int(steps))
+
+
+@lru_cache(maxsize=32)
+def _step_bounds(period: float, breakpoints: tuple, steps: int) -> np.ndarray:
+    """step_bounds, kept per (period, breakpoints, steps) (read-only)."""
+    edges = CycleGrid.build(period, breakpoints, 1).edges
     lengths = np.diff(edges)
     if steps < len(lengths):
         raise ValueError(f"steps = {steps}: need at least one step per smooth piece ({len(lengths)})")
-    counts = np.maximum(1, np.floor(steps * lengths / system.period).astype(int))
+    counts = np.maximum(1, np.floor(steps * lengths / period).astype(int))
     while counts.sum() < steps:
         counts[np.argmax(lengths / counts)] += 1
     while counts.sum() > steps:
         counts[np.argmax(np.where(counts > 1, counts / lengths, -1))] -= 1
-    return np.concatenate([np.linspace(a, b, k + 1)[:-1] for a, b, k in zip(edges[:-1], edges[1:], counts)]
-                          + [[system.period]])
+    bounds = np.concatenate([np.linspace(a, b, k + 1)[:-1] for a, b, k in zip(edges[:-1], edges[1:], counts)]
+                            + [[period]])
+    bounds.flags.writeable = False
+    return bounds
 
 
 def stage_times(bounds: np.ndarray) -> np.ndarray:

@@ -91,8 +91,14 @@ class CycleGrid:
         -------
         CycleGrid
             Starting at t = 0, the time origin of the system: running integrals (and so
-            Lambda_2) depend on it.
+            Lambda_2) depend on it. Grids are kept per (period, breakpoints, nodes, segments)
+            and shared (their arrays are read-only).
         """
+        key = tuple(float(b) for b in np.ravel(np.asarray(breakpoints, dtype=float)))
+        return _built_grid(float(period), key, int(nodes_per_segment), int(min_segments))
+
+    @classmethod
+    def _build(cls, period: float, breakpoints, nodes_per_segment: int, min_segments: int) -> "CycleGrid":
         pts = np.mod(np.asarray(breakpoints, dtype=float), period)
         edges = np.unique(np.concatenate([[0.0], pts, [period]]))
         edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12 * period])]
@@ -104,6 +110,8 @@ class CycleGrid:
         a, b = edges[:-1, None], edges[1:, None]
         t = (a + (b - a) * 0.5 * (s + 1.0)).ravel()
         wt = ((b - a) * 0.5 * w).ravel() / period
+        for v in (t, wt, edges):
+            v.flags.writeable = False
         return cls(t, wt, period, edges, nodes_per_segment)
 
     def mean(self, values: np.ndarray) -> np.ndarray:
@@ -168,3 +176,11 @@ class CycleGrid:
         C = C.reshape(S * p, S * p)
         C.flags.writeable = False
         return C
+
+
+@lru_cache(maxsize=64)
+def _built_grid(period: float, breakpoints: tuple, nodes_per_segment: int, min_segments: int) -> CycleGrid:
+    """CycleGrid.build, kept: every analysis of a flyer (and of the members of a study, which share
+    their phases) asks for the same few grids."""
+    return CycleGrid._build(period, breakpoints, nodes_per_segment, min_segments)
+
