@@ -20,7 +20,7 @@ def derivative_series(model, t) -> tuple[np.ndarray, np.ndarray]:
     model = as_load_model(model)
     flyer = model.flyer
     chi = probe(flyer.trim_state(), STATE_COLUMNS, base=False)            # (3 probes, 4)
-    loads = np.stack(model.loads(chi, np.asarray(t, dtype=float)), axis=-1) * _per_unit(flyer)
+    loads = np.stack(model.loads(chi, np.asarray(t, dtype=float)), axis=-1) * per_unit(flyer)
     return split(loads, base=False, axis=-3)
 
 
@@ -31,7 +31,7 @@ def measured_derivative_series(model, chi, ks) -> tuple[np.ndarray, np.ndarray]:
     model = as_load_model(model)
     probes = probe(np.asarray(chi, dtype=float), STATE_COLUMNS)                 # (nt, 4 probes, 4)
     lifted = type(ks)(*(None if v is None else np.asarray(v)[:, None] for v in ks))
-    loads = np.stack(model.evaluate(probes, lifted), axis=-1) * _per_unit(model.flyer)     # (nt, 4, 3)
+    loads = np.stack(model.evaluate(probes, lifted), axis=-1) * per_unit(model.flyer)     # (nt, 4, 3)
     return split(loads, axis=-2)
 
 
@@ -46,6 +46,17 @@ def batch_derivative_series(models, phase) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
 
 
-def _per_unit(flyer) -> np.ndarray:
+def per_unit(flyer) -> np.ndarray:
+    """The factors that turn loads (X, Z, M) into accelerations, as g0 and G hold them.
+
+    Parameters
+    ----------
+    flyer : Flyer
+
+    Returns
+    -------
+    numpy.ndarray
+        (1/m, 1/m, 1/I_y) [1/kg, 1/kg, 1/(kg m^2)].
+    """
     return np.array([1.0 / flyer.body.mass, 1.0 / flyer.body.mass, 1.0 / flyer.body.pitch_inertia])
 

@@ -126,17 +126,18 @@ class CycleGrid:
         takes the segment on its left, except t = 0). L has shape times.shape + (p,), idx
         times.shape; both are read-only (kept for the next grid with the same phases)."""
         times = np.asarray(times, dtype=float)
-        L, idx, _ = self._interpolation(times)
+        L, idx, _ = self._pieces(times)
         return L.reshape(times.shape + (self.nodes_per_segment,)), idx.reshape(times.shape)
 
-    def _interpolation(self, times):
+    def _pieces(self, times):
+        """_interpolation for these times (flattened): (L, idx, each piece's (segment, rows, L[rows]))."""
         times = np.ascontiguousarray(times, dtype=float).ravel()
         return _interpolation(self.edges.tobytes(), self.nodes_per_segment, times.tobytes())
 
     def interpolate(self, values: np.ndarray, times) -> np.ndarray:
         """Values sampled at the nodes (first axis, (N, ...)) interpolated to ``times``: an array
         (len(times), ...) (see interpolation)."""
-        _, idx, pieces = self._interpolation(times)
+        _, idx, pieces = self._pieces(times)
         p = self.nodes_per_segment
         seg = values.reshape((-1, p, int(np.prod(values.shape[1:], dtype=int))))
         out = np.empty((len(idx), seg.shape[-1]), dtype=values.dtype)

@@ -406,9 +406,9 @@ def evaluate_stability(models, options: StabilityOptions = StabilityOptions(), s
     models = tuple(as_load_model(m) for m in models)
     flyers = [m.flyer for m in models]
     phases = shared_breakpoint_phases(flyers)          # one quadrature and one phase grid for every member
-    tables = options.level != "averaged" and options.aero == "linearized"       # the integrators' load tables
-    derivs, quadrature, tables = _derivatives_and_series(models, load_table_grid(1.0, phases).t if tables else None,
-                                                         series)
+    needs_tables = options.level != "averaged" and options.aero == "linearized"   # the integrators' load tables
+    derivs, quadrature, tables = _derivatives_and_series(
+        models, load_table_grid(1.0, phases).t if needs_tables else None, series)
     A1 = np.stack([averaged_matrix(d) for d in derivs])
     where = "hover" if all(f.flight.hover for f in flyers) else "trim"
     scales = np.array([_scales(f) for f in flyers])

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
-from flapdyn.aero.linearization import derivative_series
+from flapdyn.aero.linearization import derivative_series, per_unit
 from flapdyn.aero.loads import LoadModel, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
@@ -771,8 +771,7 @@ def _linearized_mean_loads(models) -> tuple[np.ndarray, list]:
     for i, m in enumerate(models):
         t, w = m.flyer.kinematics.cycle_quadrature()
         g0, G = derivative_series(m, t)
-        body = m.flyer.body
-        loads[i] = (w @ g0) * (body.mass, body.mass, body.pitch_inertia)
+        loads[i] = (w @ g0) / per_unit(m.flyer)
         series.append((g0, G))
     return loads, series
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flapdyn.aero.linearization import batch_derivative_series, derivative_series
+from flapdyn.aero.linearization import batch_derivative_series, derivative_series, per_unit
 from flapdyn.aero.loads import map_kinematics, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
@@ -235,7 +235,7 @@ class _Field:
         self.breakpoints = (flyers[0].kinematics.breakpoints() / self.periods[0]) if batched \
             else flyers[0].kinematics.breakpoints()
         self.g = np.array([f.environment.gravity for f in flyers])
-        self.per_unit = np.array([[1.0 / f.body.mass, 1.0 / f.body.mass, 1.0 / f.body.pitch_inertia] for f in flyers])
+        self.per_unit = np.stack([per_unit(f) for f in flyers])
         self.chi0 = np.stack([f.trim_state() for f in flyers])                # (B, 4)
         self.scale = self.periods if batched else np.ones(1)                   # seconds per unit of system time
         self.loads = stack_loads(models) if batched else models[0]
@@ -313,11 +313,11 @@ class _Field:
         """c (B, nt, 4) and L (B, nt, 4, 4) of F = c(t) + L(t) x + N(x) with the loads linearized
         at the trim state: c = s (g0, 0), L = s [[G, 0], [0, 0]] (s: the time scale)."""
         g0, G = self._series_at(np.asarray(t, dtype=float))
-        s = self.scale[:, None, None] if self.batched else 1.0
+        s = self.scale[:, None, None]                       # ones for a single flyer in physical time
         c = np.zeros(g0.shape[:2] + (4,))
         c[..., :3] = s * g0
         L = np.zeros(G.shape[:2] + (4, 4))
-        L[..., :3, :3] = s[..., None] * G if self.batched else G
+        L[..., :3, :3] = s[..., None] * G
         return c, L
 
     def nonlinear(self, x):
@@ -325,7 +325,7 @@ class _Field:
         seed 000 eq. 1 at chi0 + x, N = s (-q (w0 + w) - g sin(theta0 + theta), q (u0 + u) + g
         cos(theta0 + theta), 0, q)."""
         x = np.asarray(x, dtype=float)
-        s = self.scale if self.batched else np.ones(len(self.g))
+        s = self.scale
         gs = self.g * s
         u, w, q, th = (self.chi0[:, i] + x[:, i] if i != 2 else x[:, 2] for i in range(4))
         sin, cos = np.sin(th), np.cos(th)
@@ -463,7 +463,7 @@ class _Field:
         (variational) and theta0 per member (B,)."""
         base, Gt = self._linear_tables(times)                                  # (nt, B, 3), (nt, B, 3, 3)
         B = len(self.g)
-        s = self.scale if self.batched else np.ones(B)                         # (B,)
+        s = self.scale                                                         # (B,)
         gs = self.g * s
         u0, w0, th0 = self.chi0[:, 0], self.chi0[:, 1], self.chi0[:, 3]
         Ta = np.zeros((len(times), B, 5, 5))
