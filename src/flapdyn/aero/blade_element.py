@@ -160,3 +160,9 @@ def span_sum(F, weights):
     if weights.ndim == 1:
         return F @ weights
     return np.einsum("...r,...r->...", F, weights)
+
+
+def span_moments(F, weights) -> tuple:
+    """span_sum of F with each of the weight arrays (shaped like the span weights), as arrays
+    (..., 1) that broadcast against the kinematic arrays."""
+    return tuple(span_sum(F, w)[..., None] for w in weights)

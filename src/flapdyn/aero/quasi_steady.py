@@ -50,8 +50,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flapdyn.aero.blade_element import (BladeElementModel, elevated, elevated_forces, frame_constants, span_sum,
-                                        stroke_plane_velocity)
+from flapdyn.aero.blade_element import (BladeElementModel, elevated, elevated_forces, frame_constants, span_moments,
+                                        span_sum, stroke_plane_velocity)
 from flapdyn.aero.loads import Loads, Parameter
 from flapdyn.models.flyer import Flyer
 from flapdyn.models.wing import SPAN_NODES
@@ -193,7 +193,14 @@ def _constants(flyer: Flyer, values: dict) -> dict:
 def _section_loads(p: _Sections, chi, power: bool = False) -> Loads:
     """Blade-element loads summed over the span of both wings (module docstring) at states chi
     (..., 4) broadcasting against the kinematic arrays; with ``power`` the flapping power instead
-    (QuasiSteadyModel.power)."""
+    (QuasiSteadyModel.power).
+
+    Only the translational force varies along the span in a way that does not factor: the
+    rotational force is rho Gamma = g(r) omega(t) times the section velocity, the viscous torque
+    k(r) times a function of t, and every arm is a + b r + d c(r) with a, b, d functions of t. So the
+    span sums are weighted sums of three arrays (trans, U, w_eff) over (time, span), and the rest
+    is arithmetic on (..., nt, 1): the same loads as summing each section's (F_x, F_z, M_y), to
+    rounding."""
     u_b = chi[..., 0, None]
     w_b = chi[..., 1, None]
     q = chi[..., 2, None]
@@ -203,30 +210,38 @@ def _section_loads(p: _Sections, chi, power: bool = False) -> Loads:
     else:
         u = u_b * p.cd + w_b * p.sd + q * p.b_h              # along the stroke plane, with the hinge's q-velocity
         w = w_b * p.cd - u_b * p.sd
-    r, c = p.r, p.c
+    r, c, wt = p.r, p.c, p.weights
     cph, sph = np.cos(p.phi), np.sin(p.phi)
     ceta, seta = np.cos(p.eta), np.sin(p.eta)
 
     U = r * p.dphi + u * cph                                 # (..., nt, nr)
-    x_arm = p.a_h + r * sph
-    w_eff = w - q * x_arm
-    speed = cs_hypot(U, w_eff)
-    trans = (p.rho * p.A * c) * speed * (U * seta + w_eff * ceta)   # force along n: -rho A c |v| (v . n)
-    omega = p.deta + q * cph                                 # section pitch rate
-    rho_gamma = (p.rho * p.rot * c**2) * omega               # rho Gamma
-    F_t = rho_gamma * w_eff - trans * seta                   # along the downstroke direction
-    F_up = trans * ceta + rho_gamma * U                      # along the upward normal
-    if power:
-        return span_sum(-(F_t * (r * p.dphi)), p.weights)
+    w_eff = w - q * (p.a_h + r * sph)
+    trans = (p.rho * p.A * c) * cs_hypot(U, w_eff) * (U * seta + w_eff * ceta)   # force along n: -rho A c |v| (v . n)
+    omega = p.deta + q * cph                                 # section pitch rate (..., nt, 1)
+    g = (p.rho * p.rot * c**2) * wt                          # rho Gamma / omega, with the span weights
+    if power:                                                # -sum F_t r phi'
+        trans_r, = span_moments(trans, (r * wt,))
+        w_eff_r, = span_moments(w_eff, (r * g,))
+        return (-p.dphi * (omega * w_eff_r - seta * trans_r))[..., 0]
+    trans_1, trans_r, trans_c = span_moments(trans, (wt, r * wt, c * wt))
+    U_1, U_r, U_c = span_moments(U, (g, r * g, c * g))
+    w_eff_1, w_eff_c = span_moments(w_eff, (g, c * g))
+    F_t = omega * w_eff_1 - seta * trans_1                   # sum of F_t = rho Gamma w_eff - trans sin(eta)
+    cF_t = omega * w_eff_c - seta * trans_c                  # sum of c F_t
+    F_up = ceta * trans_1 + omega * U_1                      # sum of F_up = trans cos(eta) + rho Gamma U, and of
+    rF_up = ceta * trans_r + omega * U_r                     # r F_up and c F_up
+    cF_up = ceta * trans_c + omega * U_c
     Fx = F_t * cph                                           # stroke-plane frame (e_s, n_dn)
     Fz = -F_up
-    x_cp = x_arm + p.dx * c * ceta * cph
-    z_cp = -p.dx * c * seta if flat else p.b_h - p.dx * c * seta
-    tau_v = (-np.pi / 16.0 * p.rho * c**4) * ((p.mu1_f + p.mu2 * cs_abs(omega)) * omega * cph)
-    My = z_cp * Fx - x_cp * Fz + tau_v
+    # M = sum z_cp F_x - x_cp F_z + tau_v, with z_cp = b_h - dx c sin(eta) and
+    # x_cp = a_h + r sin(phi) + dx c cos(eta) cos(phi) (quarter chord)
+    tau_v = np.sum((-np.pi / 16.0 * p.rho * c**4) * wt, axis=-1, keepdims=True) * (
+        (p.mu1_f + p.mu2 * cs_abs(omega)) * omega * cph)
+    My = (p.a_h * F_up + sph * rF_up + (p.dx * cph) * (ceta * cF_up - seta * cF_t)) + tau_v
     if not flat:                                             # back to body axes
+        My = My + p.b_h * Fx
         Fx, Fz = Fx * p.cd - Fz * p.sd, Fx * p.sd + Fz * p.cd
-    return Loads(*(span_sum(F, p.weights) for F in (Fx, Fz, My)))
+    return Loads(Fx[..., 0], Fz[..., 0], My[..., 0])
 
 
 def _elevated_loads(p: _Sections, chi, power: bool = False) -> Loads:

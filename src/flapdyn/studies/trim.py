@@ -599,12 +599,13 @@ def _trim_aftc(model: LoadModel, solve_for: tuple) -> TrimResult:
 
 def _aftc_failure(model: LoadModel, res, at_bound, values) -> tuple[str, dict]:
     flyer = model.flyer
+    bound = ", ".join(f"{n} on its bound ({_display(n, values[n]):.4g})" for n in at_bound)
     if at_bound and _balanced(res):
-        text = "the balance found puts " + ", ".join(
-            f"{n} on its bound ({_display(n, values[n]):.4g})" for n in at_bound) + "; choose other trim variables"
-        return text, {}
+        return f"the balance found puts {bound}; choose other trim variables", {}
     text = (f"residual forward force/W = {res[0]:.3g}, (W - lift)/W = {res[1]:.3g}, mean M/(W R) = {res[2]:.3g} "
             "with the chosen variables")
+    if at_bound:            # the solver came to a bound without balancing: say which
+        text += f", {bound}"
     info = {}
     if isinstance(flyer.kinematics.pitch, PiecewisePitch):
         top = earth_components(flyer, *mean_loads(_with(model, "alpha", math.pi / 4))[:2])[1]
