@@ -155,11 +155,11 @@ class BladeElementBatch(BatchedLoads):
 
 
 def span_sum(F, weights):
-    """Sum over the span axis (last) with the quadrature weights: a matrix-vector product for one
-    flyer, an einsum for batched weights."""
+    """Sum over the span axis (last) with the quadrature weights: a matrix-vector product, for one
+    flyer or (batched weights (B, 1, ..., 1, nr), whose time axis is dropped) per member."""
     if weights.ndim == 1:
         return F @ weights
-    return np.einsum("...r,...r->...", F, weights)
+    return (F @ weights[..., 0, :, None])[..., 0]
 
 
 def span_moments(F, weights) -> tuple:

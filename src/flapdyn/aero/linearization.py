@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flapdyn.aero.loads import BatchedLoads
+from flapdyn.aero.loads import BatchedLoads, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.numerics.complex_step import probe, split
 
@@ -35,15 +35,36 @@ def measured_derivative_series(model, chi, ks) -> tuple[np.ndarray, np.ndarray]:
     return split(loads, axis=-2)
 
 
+BLOCK = 8     # members per array call of the batched series: (8, 3, nt, nr) complex arrays stay in cache
+
+
 def batch_derivative_series(models, phase) -> tuple[np.ndarray, np.ndarray]:
     """derivative_series of B models (or flyers) at t_b = phase * T_b: g0 (B, nt, 3), G (B, nt, 3,
-    3). One member at a time: the complex-step arrays of one flyer already fill the cache, so a
-    single larger array would only be slower."""
+    3). Blocks of BLOCK members are one array computation (the load models' batched form,
+    aero.loads.stack_loads): the same numbers as one member at a time, in about 0.8 of the time
+    where the process keeps its freed memory (numerics.allocator; docs/benchmarks.md)."""
     if isinstance(models, BatchedLoads):
         models = models.models
     phase = np.asarray(phase, dtype=float)
-    pairs = [derivative_series(m, phase * m.flyer.kinematics.period) for m in map(as_load_model, models)]
-    return np.stack([p[0] for p in pairs]), np.stack([p[1] for p in pairs])
+    models = [as_load_model(m) for m in models]
+    return batch_derivative_series_at(models, [phase * m.flyer.kinematics.period for m in models])
+
+
+def batch_derivative_series_at(models, times) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`batch_derivative_series` at each member's own times (B sequences of nt times [s]),
+    for instance its cycle quadrature: per member, derivative_series(model, times[b]) to the last
+    bit."""
+    models = [as_load_model(m) for m in models]
+    values, jacobians = [], []
+    for j in range(0, len(models), BLOCK):
+        block = models[j:j + BLOCK]
+        chi = np.stack([probe(m.flyer.trim_state(), STATE_COLUMNS, base=False) for m in block])   # (b, 3, 4)
+        scale = np.stack([per_unit(m.flyer) for m in block])[:, None, None, :]
+        loads = np.stack(stack_loads(block).loads_at(chi, times[j:j + BLOCK]), axis=-1) * scale    # (b, 3, nt, 3)
+        g0, G = split(loads, base=False, axis=-3)
+        values.append(g0)
+        jacobians.append(G)
+    return np.concatenate(values), np.concatenate(jacobians)
 
 
 def per_unit(flyer) -> np.ndarray:

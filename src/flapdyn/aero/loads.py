@@ -400,8 +400,23 @@ class BatchedLoads:
             Arrays (B, nt) [rad, rad/s, rad/s^2].
         """
         phase = np.asarray(phase, dtype=float)
+        return self.kinematics_at([phase * m.flyer.kinematics.period for m in self.models])
+
+    def kinematics_at(self, times):
+        """Kinematic states (arrays (B, nt)) at each member's own times (as :meth:`kinematics`).
+
+        Parameters
+        ----------
+        times : sequence of array_like
+            Per member, its times (nt,) [s].
+
+        Returns
+        -------
+        KinematicState
+            Arrays (B, nt) [rad, rad/s, rad/s^2].
+        """
         order = max(m.kinematics_order for m in self.models)
-        states = [m.kinematics(phase * m.flyer.kinematics.period, order) for m in self.models]
+        states = [m.kinematics(np.asarray(t, dtype=float), order) for m, t in zip(self.models, times)]
         if len({getattr(s, "theta", None) is None for s in states}) > 1:   # some with elevation, some without
             from flapdyn.models.kinematics import with_zero_elevation
 
@@ -442,8 +457,14 @@ class BatchedLoads:
         Loads
             X, Z [N] and M [N m], arrays (B, ..., nt).
         """
+        phase = np.asarray(phase, dtype=float)
+        return self.loads_at(chi, [phase * m.flyer.kinematics.period for m in self.models])
+
+    def loads_at(self, chi, times) -> Loads:
+        """:meth:`loads` at each member's own times (B sequences of nt times [s]): on each
+        member's cycle quadrature, for instance, to the last bit as one flyer's loads there."""
         chi = np.asarray(chi)
-        ks = self.kinematics(phase)
+        ks = self.kinematics_at(times)
         lead = (self.batch,) + (1,) * (chi.ndim - 2)
         return self.evaluate(chi[..., None, :], map_kinematics(ks, lambda v: v.reshape(lead + v.shape[-1:])))
 

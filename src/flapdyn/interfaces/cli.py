@@ -111,6 +111,10 @@ def main(argv=None) -> int:
             return 0
         from threadpoolctl import threadpool_limits
 
+        from flapdyn.numerics.allocator import keep_freed_memory
+
+        keep_freed_memory()          # NumPy's temporaries keep their pages between calls (numerics.allocator)
+
         # one BLAS thread: flapdyn's matrices are small (Newton solves of at most ~100 x 100), where
         # a second OpenBLAS thread never pays and stalls the solve when another process holds a core
         with threadpool_limits(limits=1, user_api="blas"), warnings.catch_warnings():

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
-from flapdyn.aero.linearization import derivative_series, per_unit
+from flapdyn.aero.linearization import batch_derivative_series_at, per_unit
 from flapdyn.aero.loads import LoadModel, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
@@ -768,13 +768,10 @@ def _linearized_mean_loads(models) -> tuple[np.ndarray, list]:
     """Mean loads (M, 3) [N, N, N m] of the models at their trim states from their derivative
     series on each flyer's own cycle quadrature (the one its stability analysis uses), and the
     series (g0, G) per model."""
-    loads, series = np.empty((len(models), 3)), []
-    for i, m in enumerate(models):
-        t, w = m.flyer.kinematics.cycle_quadrature()
-        g0, G = derivative_series(m, t)
-        loads[i] = (w @ g0) / per_unit(m.flyer)
-        series.append((g0, G))
-    return loads, series
+    quadratures = [m.flyer.kinematics.cycle_quadrature() for m in models]
+    g0, G = batch_derivative_series_at(models, [t for t, _ in quadratures])
+    loads = np.stack([(w @ g) / per_unit(m.flyer) for g, (_, w), m in zip(g0, quadratures, models)])
+    return loads, list(zip(g0, G))
 
 
 def _sftc_result(trimmed: LoadModel, name: str, x: float, loads, initial: float) -> TrimResult:

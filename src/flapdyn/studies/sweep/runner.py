@@ -59,6 +59,7 @@ from pathlib import Path
 
 from flapdyn.aero.registry import load_model, register_load_model, user_model
 from flapdyn.errors import InputError
+from flapdyn.numerics.allocator import THRESHOLDS
 from flapdyn.studies.sweep import store as cf
 from flapdyn.studies.sweep.design import Design, design_from_dict
 from flapdyn.studies.sweep.points import check_model_fields
@@ -729,12 +730,11 @@ def connect_client(scheduler=None, workers: int | None = None):
     return client, ((lambda: _close(client, cluster)) if owns else (lambda: None))
 
 
-# glibc malloc settings for the workers. dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_ =
-# 64 KiB, which also switches off glibc's adaptive mmap threshold: every array over 128 KiB is then
-# mmapped and unmapped again, and evaluate_points ran 30 % (averaged) to 50 % (full) slower than
-# in a plain process (measured on the 2-core machine, docs/sweeps.md). These values are where the
-# adaptive threshold ends up in a plain process (mmap threshold 32 MiB, trim twice that).
-WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHOLD_": str(64 * 2**20)}
+# glibc malloc settings for the workers (numerics.allocator). dask's nanny starts workers with
+# MALLOC_TRIM_THRESHOLD_ = 64 KiB, which also switches off glibc's adaptive mmap threshold: every
+# array over 128 KiB is then mmapped and unmapped again, and evaluate_points ran 30 % (averaged) to
+# 50 % (full) slower than in a plain process (measured on the 2-core machine, docs/sweeps.md).
+WORKER_MALLOC = THRESHOLDS
 # The worker's statistical profiler (a stack sample of the task thread every 10 ms, for the
 # dashboard's profile page) and the event loop's 20 ms health tick take the GIL from the task:
 # without them a task of 512 averaged points ran 5-10 % faster on the 2-core machine (docs/sweeps.md).
