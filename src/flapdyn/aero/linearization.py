@@ -58,7 +58,7 @@ def batch_derivative_series_at(models, times) -> tuple[np.ndarray, np.ndarray]:
     values, jacobians = [], []
     for j in range(0, len(models), BLOCK):
         block = models[j:j + BLOCK]
-        chi = np.stack([probe(m.flyer.trim_state(), STATE_COLUMNS, base=False) for m in block])   # (b, 3, 4)
+        chi = probe(np.stack([m.flyer.trim_state() for m in block]), STATE_COLUMNS, base=False)   # (b, 3, 4)
         scale = np.stack([per_unit(m.flyer) for m in block])[:, None, None, :]
         loads = np.stack(stack_loads(block).loads_at(chi, times[j:j + BLOCK]), axis=-1) * scale    # (b, 3, nt, 3)
         g0, G = split(loads, base=False, axis=-3)

@@ -216,14 +216,15 @@ def _section_loads(p: _Sections, chi, power: bool = False) -> Loads:
 
     U = r * p.dphi + u * cph                                 # (..., nt, nr)
     w_eff = w - q * (p.a_h + r * sph)
-    trans = (p.rho * p.A * c) * cs_hypot(U, w_eff) * (U * seta + w_eff * ceta)   # force along n: -rho A c |v| (v . n)
+    trans = cs_hypot(U, w_eff) * (U * seta + w_eff * ceta)   # force along n: -rho A c |v| (v . n), over rho A c
     omega = p.deta + q * cph                                 # section pitch rate (..., nt, 1)
+    a = (p.rho * p.A * c) * wt                               # rho A c, with the span weights
     g = (p.rho * p.rot * c**2) * wt                          # rho Gamma / omega, with the span weights
     if power:                                                # -sum F_t r phi'
-        trans_r, = span_moments(trans, (r * wt,))
+        trans_r, = span_moments(trans, (r * a,))
         w_eff_r, = span_moments(w_eff, (r * g,))
         return (-p.dphi * (omega * w_eff_r - seta * trans_r))[..., 0]
-    trans_1, trans_r, trans_c = span_moments(trans, (wt, r * wt, c * wt))
+    trans_1, trans_r, trans_c = span_moments(trans, (a, r * a, c * a))
     U_1, U_r, U_c = span_moments(U, (g, r * g, c * g))
     w_eff_1, w_eff_c = span_moments(w_eff, (g, c * g))
     F_t = omega * w_eff_1 - seta * trans_1                   # sum of F_t = rho Gamma w_eff - trans sin(eta)

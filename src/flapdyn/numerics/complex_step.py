@@ -45,15 +45,17 @@ def cs_abs(x):
 def cs_hypot(a, b):
     """sqrt(a^2 + b^2) for the complex step: real part hypot(Re a, Re b), imaginary part its
     first-order variation; 0 + 0i where both real parts vanish (the subgradient used at a
-    stroke reversal, where every load that multiplies it vanishes too). Written with sqrt, not
-    np.hypot (several times slower; the loads' speeds are far from overflow)."""
+    stroke reversal, where every load that multiplies it vanishes too). From s = a^2 + b^2:
+    Re s = (Re a)^2 + (Re b)^2 to the last bit (the O(h^2) parts of the squares fall below its
+    rounding unless the speed is under 1e-22, where it is clipped at 0), and Im s / (2 |.|) is
+    the variation. Written with sqrt, not np.hypot (several times slower; the loads' speeds are
+    far from overflow)."""
     if not (np.iscomplexobj(a) or np.iscomplexobj(b)):
         return np.sqrt(a * a + b * b)
-    ar, br = np.real(a), np.real(b)
-    r = np.sqrt(ar * ar + br * br)
-    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)), dtype=complex)
-    out.real = r
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out.imag = (ar * np.imag(a) + br * np.imag(b)) / r
-    out.imag[r == 0] = 0.0
-    return out
+    s = np.asarray(a * a + b * b, dtype=complex)
+    size = s.real                                    # a view: Re s becomes the hypot in place
+    np.sqrt(np.maximum(size, 0.0, out=size), out=size)
+    twice = np.add(size, size, out=np.empty(size.shape))
+    twice[twice == 0.0] = np.inf                     # zero speed: zero variation
+    s.imag /= twice
+    return s

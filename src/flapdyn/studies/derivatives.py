@@ -8,6 +8,7 @@ X_u = (1/m) dX/du [1/s], X_q = (1/m) dX/dq [m/s], M_u = (1/I_y) dM/du [1/(m s)],
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -63,10 +64,13 @@ class StabilityDerivatives:
     g0: np.ndarray         # (nt, 3): X0/m [m/s^2], Z0/m [m/s^2], M0/I_y [1/s^2]
     G: np.ndarray          # (nt, 3, 3): rows X/m, Z/m, M/I_y; columns u, w, q
 
-    @property
+    @cached_property
     def mean(self) -> np.ndarray:
-        """Cycle-averaged 3 x 3 block [[Xu, Xw, Xq], [Zu, Zw, Zq], [Mu, Mw, Mq]] (dimensional units)."""
-        return np.einsum("t,tij->ij", self.weights, self.G)
+        """Cycle-averaged 3 x 3 block [[Xu, Xw, Xq], [Zu, Zw, Zq], [Mu, Mw, Mq]] (dimensional units;
+        computed once, read-only)."""
+        mean = np.einsum("t,tij->ij", self.weights, self.G)
+        mean.flags.writeable = False
+        return mean
 
     @property
     def mean_g0(self) -> np.ndarray:
