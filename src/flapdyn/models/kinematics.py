@@ -688,7 +688,8 @@ class Kinematics:
         if key not in _TIMING:
             rev = self.reversals()
             pts = [tr for tr, _ in rev] + list(self.pitch.breakpoints(self.frequency, rev))
-            _remember(key, np.unique(np.round(np.asarray(pts, dtype=float) % self.period, 15)))
+            rounded = np.round(np.asarray(pts, dtype=float) % self.period, 15).tolist()
+            _remember(key, np.array(sorted(set(rounded)), dtype=float))     # np.unique, without its cost on few points
         return _TIMING[key]
 
     def cycle_quadrature(self, nodes_per_segment: int = 24) -> tuple[np.ndarray, np.ndarray]:
