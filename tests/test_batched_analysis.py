@@ -42,6 +42,54 @@ def test_batch_loads_equal_single_flyer_loads(trimmed):
     np.testing.assert_array_equal(g0[1], g0_1)
 
 
+@pytest.mark.parametrize("kept", [False, True], ids=["one at a time", "blocks"])
+def test_derivative_series_in_blocks_or_one_at_a_time_is_the_single_flyer_series(trimmed, monkeypatch, kept):
+    """Blocks of BLOCK members where the process keeps its freed memory, one member at a time
+    otherwise (numerics.allocator): per member the one-flyer series to the last bit either way;
+    a scalar phase is one node."""
+    import flapdyn.aero.linearization as lin
+
+    monkeypatch.setattr(lin, "freed_memory_kept", lambda: kept)
+    monkeypatch.setattr(lin, "BLOCK", 2)              # a block of two and a remainder of one
+    phase = np.linspace(0.0, 1.0, 37, endpoint=False)
+    g0, G = batch_derivative_series(trimmed, phase)
+    for b, f in enumerate(trimmed):
+        g0_1, G_1 = derivative_series(f, phase * f.kinematics.period)
+        np.testing.assert_array_equal(G[b], G_1)
+        np.testing.assert_array_equal(g0[b], g0_1)
+    g0_s, G_s = batch_derivative_series(trimmed, 0.3)
+    assert g0_s.shape == (3, 1, 3) and G_s.shape == (3, 1, 3, 3)
+    np.testing.assert_array_equal(G_s, batch_derivative_series(trimmed, [0.3])[1])
+
+
+def test_blocks_with_other_span_nodes_or_an_elevation_law(monkeypatch):
+    """A tabulated chord law has 33 span nodes against the default 32: its block is evaluated
+    member by member, and the averaged analysis of the pair is each flyer's own. A member with an
+    elevation law runs the others on the elevation path at theta = 0: the same series to round-off."""
+    import flapdyn.aero.linearization as lin
+    from flapdyn.studies.stability import StabilityOptions, evaluate_stability
+
+    monkeypatch.setattr(lin, "freed_memory_kept", lambda: True)
+    plain = load_flyer("hawkmoth")
+    table = load_flyer("hawkmoth", {"wing.chord_law": "tabulated", "wing.chord_table": {
+        "r_hat": [0.0, 0.3, 0.7, 1.0], "chord": [0.02, 0.03, 0.025, 0.01]}})
+    assert len(plain.wing.span_nodes()[0]) != len(table.wing.span_nodes()[0])
+    options = StabilityOptions(level="averaged")
+    pair = evaluate_stability([plain, table], options)
+    for b, f in enumerate((plain, table)):
+        alone = evaluate_stability([f], options)
+        np.testing.assert_array_equal(pair.derivatives[b].G, alone.derivatives[0].G)
+        np.testing.assert_array_equal(pair.first_order[b], alone.first_order[0])
+    raised = load_flyer("hawkmoth", {"kinematics.elevation.mean_deg": 10.0, "kinematics.elevation.cos_deg": [5.0]})
+    phase = np.linspace(0.0, 1.0, 24, endpoint=False)
+    g0, G = batch_derivative_series([plain, raised], phase)
+    for b, f in enumerate((plain, raised)):
+        g0_1, G_1 = derivative_series(f, phase * f.kinematics.period)
+        np.testing.assert_allclose(G[b], G_1, rtol=1e-14, atol=1e-14 * np.abs(G_1).max())
+        np.testing.assert_allclose(g0[b], g0_1, rtol=1e-14, atol=1e-14 * np.abs(g0_1).max())
+    assert np.abs(G[1] - G[0]).max() > 1e-3 * np.abs(G[0]).max()      # the elevation is in it
+
+
 @pytest.mark.parametrize("overrides", [{}, {"kinematics.stroke.waveform": "triangular"},
                                        {"kinematics.pitch.rotation_fraction": 0.2}])
 def test_interpolated_load_tables_equal_direct_evaluation(overrides):

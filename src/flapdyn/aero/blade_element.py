@@ -124,6 +124,10 @@ class BladeElementModel(LoadModel):
 
     @classmethod
     def stack(cls, models) -> BatchedLoads:
+        """Array code over the batch where the members have as many span nodes; member by member
+        otherwise (a tabulated chord law, another ``span_nodes``)."""
+        if len({m._span[0].shape for m in models}) > 1:
+            return BatchedLoads(models)
         return BladeElementBatch(models)
 
 

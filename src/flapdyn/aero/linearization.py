@@ -9,6 +9,7 @@ import numpy as np
 
 from flapdyn.aero.loads import BatchedLoads, stack_loads
 from flapdyn.aero.registry import as_load_model
+from flapdyn.numerics.allocator import freed_memory_kept
 from flapdyn.numerics.complex_step import probe, split
 
 STATE_COLUMNS = (0, 1, 2)     # u, w, q: the states the loads depend on (theta does not enter them)
@@ -35,32 +36,35 @@ def measured_derivative_series(model, chi, ks) -> tuple[np.ndarray, np.ndarray]:
     return split(loads, axis=-2)
 
 
-BLOCK = 8     # members per array call of the batched series: (8, 3, nt, nr) complex arrays stay in cache
+BLOCK = 16    # members per array call of the batched series where freed memory is kept (fastest of 4, 8, 16)
 
 
 def batch_derivative_series(models, phase) -> tuple[np.ndarray, np.ndarray]:
     """derivative_series of B models (or flyers) at t_b = phase * T_b: g0 (B, nt, 3), G (B, nt, 3,
-    3). Blocks of BLOCK members are one array computation (the load models' batched form,
-    aero.loads.stack_loads): the same numbers as one member at a time, in about 0.8 of the time
-    where the process keeps its freed memory (numerics.allocator; docs/benchmarks.md)."""
+    3) (a scalar phase counts as nt = 1). Where the process keeps its freed memory
+    (numerics.allocator.freed_memory_kept), blocks of BLOCK members are one array computation (the
+    load models' batched form, aero.loads.stack_loads), in about 0.8 of the time of one member at a
+    time (docs/benchmarks.md); elsewhere one member at a time."""
     if isinstance(models, BatchedLoads):
         models = models.models
-    phase = np.asarray(phase, dtype=float)
+    phase = np.atleast_1d(np.asarray(phase, dtype=float))
     models = [as_load_model(m) for m in models]
     return batch_derivative_series_at(models, [phase * m.flyer.kinematics.period for m in models])
 
 
 def batch_derivative_series_at(models, times) -> tuple[np.ndarray, np.ndarray]:
     """:func:`batch_derivative_series` at each member's own times (B sequences of nt times [s]),
-    for instance its cycle quadrature: per member, derivative_series(model, times[b]) to the last
-    bit."""
+    for instance its cycle quadrature: per member, derivative_series(model, times[b]) (to the last
+    bit where a block's members share their load-model class and none has an elevation law; to
+    round-off where the others then run the elevation code at theta = 0)."""
     models = [as_load_model(m) for m in models]
     values, jacobians = [], []
-    for j in range(0, len(models), BLOCK):
-        block = models[j:j + BLOCK]
+    size = BLOCK if freed_memory_kept() else 1
+    for j in range(0, len(models), size):
+        block = models[j:j + size]
         chi = probe(np.stack([m.flyer.trim_state() for m in block]), STATE_COLUMNS, base=False)   # (b, 3, 4)
         scale = np.stack([per_unit(m.flyer) for m in block])[:, None, None, :]
-        loads = np.stack(stack_loads(block).loads_at(chi, times[j:j + BLOCK]), axis=-1) * scale    # (b, 3, nt, 3)
+        loads = np.stack(stack_loads(block).loads_at(chi, times[j:j + size]), axis=-1) * scale     # (b, 3, nt, 3)
         g0, G = split(loads, base=False, axis=-3)
         values.append(g0)
         jacobians.append(G)

@@ -52,10 +52,11 @@ def cs_hypot(a, b):
     far from overflow)."""
     if not (np.iscomplexobj(a) or np.iscomplexobj(b)):
         return np.sqrt(a * a + b * b)
-    s = np.asarray(a * a + b * b, dtype=complex)
-    size = s.real                                    # a view: Re s becomes the hypot in place
-    np.sqrt(np.maximum(size, 0.0, out=size), out=size)
-    twice = np.add(size, size, out=np.empty(size.shape))
-    twice[twice == 0.0] = np.inf                     # zero speed: zero variation
-    s.imag /= twice
+    with np.errstate(invalid="ignore", divide="ignore"):     # inf * inf in a complex square: as hypot, no warning
+        s = np.asarray(a * a + b * b, dtype=complex)
+        size = s.real                                # a view: Re s becomes the hypot in place
+        np.sqrt(np.maximum(size, 0.0, out=size), out=size)
+        twice = np.add(size, size, out=np.empty(size.shape))
+        twice[twice == 0.0] = np.inf                 # zero speed: zero variation
+        s.imag /= twice
     return s

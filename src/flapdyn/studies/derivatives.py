@@ -67,7 +67,7 @@ class StabilityDerivatives:
     @cached_property
     def mean(self) -> np.ndarray:
         """Cycle-averaged 3 x 3 block [[Xu, Xw, Xq], [Zu, Zw, Zq], [Mu, Mw, Mq]] (dimensional units;
-        computed once, read-only)."""
+        computed once and read-only: G is not to be changed in place)."""
         mean = np.einsum("t,tij->ij", self.weights, self.G)
         mean.flags.writeable = False
         return mean

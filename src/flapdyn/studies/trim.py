@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
 from flapdyn.aero.linearization import batch_derivative_series_at, per_unit
+from flapdyn.numerics.allocator import freed_memory_kept
 from flapdyn.aero.loads import LoadModel, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
@@ -195,7 +196,8 @@ def balance_residual(flyer: Flyer, loads) -> tuple[float, float, float]:
     return forward / W, (W - up) / W, M / (W * flyer.wing.length)
 
 
-BLOCK = 16   # flyers per array call of the batched mean loads (keeps the arrays in cache)
+BLOCK = 32   # flyers per array call of the batched mean loads where freed memory is kept (fastest of 8, 16, 32)
+BLOCK_ADAPTIVE = 16    # and with glibc's adaptive malloc thresholds (numerics.allocator)
 
 
 def batch_mean_loads(models, nodes_per_segment: int = 24, quadrature=None) -> np.ndarray:
@@ -229,9 +231,10 @@ def batch_mean_loads(models, nodes_per_segment: int = 24, quadrature=None) -> np
             t, w = f.kinematics.cycle_quadrature(nodes_per_segment)
             phase = t / f.kinematics.period
             groups.setdefault(phase.round(9).tobytes(), (phase, w, []))[2].append(i)
+    size = BLOCK if freed_memory_kept() else BLOCK_ADAPTIVE
     for phase, w, members in groups.values():
-        for j in range(0, len(members), BLOCK):
-            idx = members[j:j + BLOCK]
+        for j in range(0, len(members), size):
+            idx = members[j:j + size]
             loads = stack_loads([models[i] for i in idx]).loads(np.stack([flyers[i].trim_state() for i in idx]), phase)
             out[idx] = np.stack(loads, axis=1) @ w
     return out
@@ -742,9 +745,8 @@ def _sftc_batch(models, name: str, quadrature, linearize: bool = False) -> list:
     up = np.array([earth_components(m.flyer, X, Z)[1] for m, (X, Z, _) in zip(trial, loads)])
     exact = np.abs(up - W[members]) <= GUESS_TOL * W[members]
     for k in np.flatnonzero(exact):
-        results[members[k]] = replace(_sftc_result(trial[k], name, float(guess[members[k]]),
-                                                   tuple(map(float, loads[k])), float(x0[members[k]])),
-                                      series=series[k])
+        results[members[k]] = _sftc_result(trial[k], name, float(guess[members[k]]), tuple(map(float, loads[k])),
+                                           float(x0[members[k]]), series[k])
     members = members[~exact]
     tight = (np.clip(guess * (1 - 1e-7), lo, hi), np.clip(guess * (1 + 1e-7), lo, hi))
     for bracket in (tight, (lo, hi)):       # the guess's neighbourhood first, the whole range where it fails
@@ -774,10 +776,10 @@ def _linearized_mean_loads(models) -> tuple[np.ndarray, list]:
     return loads, list(zip(g0, G))
 
 
-def _sftc_result(trimmed: LoadModel, name: str, x: float, loads, initial: float) -> TrimResult:
+def _sftc_result(trimmed: LoadModel, name: str, x: float, loads, initial: float, series=None) -> TrimResult:
     res = balance_residual(trimmed.flyer, loads)
     reason = "" if _balanced(res) else (
         f"lift balances the weight, but mean X / W = {res[0]:.3g} and mean M / (W R) = {res[2]:.3g} do not vanish: "
         "the kinematics are not symmetric between the half-strokes; use --trim aftc")
     return TrimResult(trimmed.flyer, "sftc", (name,), {name: x}, loads, res, success=_balanced(res), reason=reason,
-                      initial={name: initial}, model=trimmed)
+                      initial={name: initial}, model=trimmed, series=series)
