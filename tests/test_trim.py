@@ -212,3 +212,22 @@ def test_sftc_alpha_takes_the_closed_form_only_where_it_is_exact():
     tr = trim(smooth, sensitivity=False)
     assert tr.success and max(abs(r) for r in tr.residual) < BALANCE_TOL
     assert abs(tr.values["alpha"] - 0.5 * math.asin(smooth.weight / L45)) > 1e-6     # the law does not hold there
+
+
+@pytest.mark.parametrize("name, value", [("alpha", 0.7), ("alpha_d", 0.4), ("alpha_u", 1.1)])
+def test_pitch_trials_equal_the_validated_replace(name, value):
+    """set_variable copies the kinematics and the flyer around a new pitch law without their
+    checks (Flyer.with_pitch): the same flyer as dataclasses.replace at every level, and an angle
+    out of the schema's range is still refused by the pitch law's own check."""
+    from flapdyn.studies.trim import set_variable
+
+    fl = flapdyn.load_flyer("hawkmoth_sun")
+    pitch = fl.kinematics.pitch
+    changes = {"alpha": {"downstroke": value, "upstroke": value}, "alpha_d": {"downstroke": value},
+               "alpha_u": {"upstroke": value}}[name]
+    want = fl.replace(kinematics=replace(fl.kinematics, pitch=replace(pitch, **changes)))
+    got = set_variable(fl, name, value)
+    assert got == want and got.kinematics == want.kinematics and hash(got.kinematics) == hash(want.kinematics)
+    assert got.sources == fl.sources and fl.kinematics.pitch == pitch          # the original is untouched
+    with pytest.raises(InputError, match="kinematics.pitch"):
+        set_variable(fl, name, math.radians(120.0))

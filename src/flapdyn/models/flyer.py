@@ -193,6 +193,25 @@ class Flyer:
         """
         return replace(self, **changes)
 
+    def with_pitch(self, pitch) -> "Flyer":
+        """A copy with another pitch law (validated by its own checks). Neither the kinematics'
+        check (the frequency) nor the flyer's (the pitch radius of gyration) looks at the pitch
+        law, so both are copied without running them again: a trim's trials of the angle of attack
+        make thousands of these.
+
+        Parameters
+        ----------
+        pitch : PitchLaw
+            The new pitch law.
+
+        Returns
+        -------
+        Flyer
+            The new flyer; ``replace(kinematics=replace(kinematics, pitch=pitch))`` gives an equal one.
+        """
+        kinematics = _copy_with(self.kinematics, pitch=pitch)
+        return _copy_with(self, kinematics=kinematics)
+
     @property
     def weight(self) -> float:
         """m g [N]."""
@@ -276,3 +295,12 @@ class Flyer:
         if k.elevation is not None:
             out["elevation"] = k.elevation.describe()
         return out
+
+
+def _copy_with(obj, **fields):
+    """A shallow copy of a frozen dataclass with some fields set, without __init__ and its checks."""
+    new = object.__new__(type(obj))
+    new.__dict__.update(obj.__dict__)
+    for name, value in fields.items():
+        object.__setattr__(new, name, value)
+    return new

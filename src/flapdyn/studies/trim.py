@@ -342,7 +342,7 @@ def set_variable(flyer: Flyer, name: str, value: float) -> Flyer:
             pitch = replace(pitch, downstroke=value)
         else:
             pitch = replace(pitch, upstroke=value)
-        return flyer.replace(kinematics=replace(k, pitch=pitch))
+        return flyer.with_pitch(pitch)
     if name == "amplitude":
         return flyer.replace(kinematics=replace(k, stroke=k.stroke.with_amplitude(value)))
     if name == "offset":

@@ -48,11 +48,14 @@ def evaluate_points(template, assignments: dict, options: SweepOptions) -> dict[
     out = empty_outputs(n, options)
     models = {}
     flyers = template.flyers(assignments) if assignments else [template.base]
+    base = _base_model(template)
     for i, flyer in enumerate(flyers):
         try:
             if isinstance(flyer, InputError):
                 raise flyer
-            models[i] = load_model(flyer)
+            # a point that kept the base flyer's [aero] data (every DIRECT_FIELDS study): the base
+            # model for this flyer, as load_model would build it, without checking the tables again
+            models[i] = base.for_flyer(flyer) if base is not None and flyer.aero is base.flyer.aero else load_model(flyer)
         except InputError as exc:
             out["status"][i], out["reason"][i] = 2, str(exc)[:200]
     idx = list(models)
@@ -72,6 +75,14 @@ def evaluate_points(template, assignments: dict, options: SweepOptions) -> dict[
     for members in _phase_groups(trimmed).values():
         _analyse_group(out, members, trimmed, options, series)
     return out
+
+
+def _base_model(template):
+    """The base flyer's load model, or None where the base flyer itself is refused by it."""
+    try:
+        return load_model(template.base)
+    except InputError:
+        return None
 
 
 def _phase_groups(models: dict) -> dict:
