@@ -84,7 +84,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="write a summary page of the study as one self-contained HTML file (design, status, "
                         "stable fractions, the --plot figure embedded, the command and version that made it)")
     s.add_argument("--chunk", type=int, metavar="N",
-                   help="points per task (default 512 for --level averaged, 64 for full, fewer where a study "
+                   help="points per task (default 1024 for --level averaged, 64 for full, fewer where a study "
                         "would give under 4 tasks per worker)")
     s.add_argument("--workers", type=int, metavar="N",
                    help="worker processes of the local cluster (default: one per CPU); with --scheduler: wait for N")

@@ -66,11 +66,12 @@ from flapdyn.studies.sweep.points import check_model_fields
 
 STORE_FORMAT = 1
 # points per task when run_sweep is not given chunk_size: the fastest measured per level on the
-# 2-core machine (docs/sweeps.md). An averaged point is cheap, so its chunks are large (the batch's
-# per-call costs and the client's 10-14 ms per task shared by more points; 512 to 1024 are equally
-# fast); a full point's batched Floquet analyses are about equally fast per point from 32 to 128
-# points and slower beyond (their arrays leave the cache).
-DEFAULT_CHUNK = {"averaged": 512, "full": 64}
+# 2-core machine (docs/sweeps.md). An averaged point is cheap (about 0.35 ms), so its chunks are
+# large: the client's and the scheduler's work per task, on the same cores, is shared by more
+# points (8192 points on 2 workers: 4700-4950 points/s in chunks of 512, 5100-5500 in chunks of
+# 1024); a full point's batched Floquet analyses are fastest in chunks of about 64 (their arrays
+# leave the cache beyond: 590-630 points/s at 64, 510 at 128).
+DEFAULT_CHUNK = {"averaged": 1024, "full": 64}
 STORE_CHUNK_POINTS = 4096       # target points per Zarr chunk along `point`
 FLUSH_S = 10.0                  # longest a finished task waits in the client's buffer
 CONNECT_TIMEOUT_S = 15         # to reach an existing scheduler
@@ -855,7 +856,7 @@ def run_sweep(template, design: Design, options, store, *, chunk_size: int | Non
     store : str or path-like
         The Zarr folder of the results (created; or resumed, see ``resume``).
     chunk_size : int, optional
-        Points per task. Default: ``DEFAULT_CHUNK[options.level]`` (512 averaged, 64 full), made
+        Points per task. Default: ``DEFAULT_CHUNK[options.level]`` (1024 averaged, 64 full), made
         smaller where the study would give fewer than 4 tasks per worker
         (:func:`default_chunk_size`). A resume keeps the store's.
     scheduler : str or distributed.Client, optional
