@@ -399,8 +399,7 @@ class BatchedLoads:
         KinematicState
             Arrays (B, nt) [rad, rad/s, rad/s^2].
         """
-        phase = np.asarray(phase, dtype=float)
-        return self.kinematics_at([phase * m.flyer.kinematics.period for m in self.models])
+        return self.kinematics_at(self._times(phase))
 
     def kinematics_at(self, times):
         """Kinematic states (arrays (B, nt)) at each member's own times (as :meth:`kinematics`).
@@ -457,8 +456,12 @@ class BatchedLoads:
         Loads
             X, Z [N] and M [N m], arrays (B, ..., nt).
         """
+        return self.loads_at(chi, self._times(phase))
+
+    def _times(self, phase) -> list:
+        """Each member's times t_b = phase * T_b [s]."""
         phase = np.asarray(phase, dtype=float)
-        return self.loads_at(chi, [phase * m.flyer.kinematics.period for m in self.models])
+        return [phase * period for period in self.periods]
 
     def loads_at(self, chi, times) -> Loads:
         """:meth:`loads` at each member's own times (B sequences of nt times [s]): on each

@@ -5,10 +5,12 @@ each time and gives the top of the heap back to the system once more than M_TRIM
 is free; both start small and adapt (threshold = the largest mapped block freed so far, trim
 twice that). A batched load evaluation frees and takes again a few MiB of temporaries per call,
 and the adaptive values trim them away on every call: the next call faults every page in again
-(90 page faults per averaged study point, 45 % of its time, measured on the 2-core machine,
-docs/benchmarks.md). Fixed thresholds at the adaptive maximum (32 MiB, trim twice that) keep the
-pages; the batched evaluations use their large blocks only where they are set (freed_memory_kept). dask's nanny sets MALLOC_TRIM_THRESHOLD_ = 64 KiB for its workers, which is worse still;
-the sweep runner starts its workers with THRESHOLDS as environment variables instead."""
+(93 page faults per averaged study point in blocks of 16 flyers, which then took 452 us against
+366 us, measured on the 2-core machine, docs/benchmarks.md). Fixed thresholds at the adaptive
+maximum (32 MiB, trim twice that) keep the pages; the batched evaluations use their large blocks
+only where they are set (freed_memory_kept). dask's nanny sets MALLOC_TRIM_THRESHOLD_ = 64 KiB
+for its workers, which is worse still; the sweep runner starts its workers with THRESHOLDS as
+environment variables instead."""
 
 from __future__ import annotations
 
@@ -49,4 +51,4 @@ def freed_memory_kept() -> bool:
     batched load evaluations use large blocks only then; with glibc's adaptive thresholds a block
     of 16 flyers faults its pages in again on every call and runs slower than one flyer at a time
     (1.3 times at 48 nodes, 2.2 times at 144)."""
-    return _kept or all(name in os.environ for name in THRESHOLDS)
+    return _kept or all(os.environ.get(name) == value for name, value in THRESHOLDS.items())

@@ -20,13 +20,13 @@ import numpy as np
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
 from flapdyn.aero.linearization import batch_derivative_series_at, per_unit
-from flapdyn.numerics.allocator import freed_memory_kept
 from flapdyn.aero.loads import LoadModel, stack_loads
 from flapdyn.aero.registry import as_load_model
 from flapdyn.errors import InputError
 from flapdyn.models.flyer import DEFAULT_TRIM_VARIABLES, Flyer
 from flapdyn.models.flyer_schema import MIN_FREQUENCY
 from flapdyn.models.kinematics import PiecewisePitch
+from flapdyn.numerics.allocator import freed_memory_kept
 
 TRIM_METHODS = ("sftc", "aftc", "none")
 SFTC_VARIABLES = ("alpha", "amplitude", "frequency")

@@ -55,7 +55,8 @@ def evaluate_points(template, assignments: dict, options: SweepOptions) -> dict[
                 raise flyer
             # a point that kept the base flyer's [aero] data (every DIRECT_FIELDS study): the base
             # model for this flyer, as load_model would build it, without checking the tables again
-            models[i] = base.for_flyer(flyer) if base is not None and flyer.aero is base.flyer.aero else load_model(flyer)
+            same_aero = base is not None and flyer.aero is base.flyer.aero
+            models[i] = base.for_flyer(flyer) if same_aero else load_model(flyer)
         except InputError as exc:
             out["status"][i], out["reason"][i] = 2, str(exc)[:200]
     idx = list(models)
